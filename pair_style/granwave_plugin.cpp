@@ -1,0 +1,67 @@
+/* ----------------------------------------------------------------------
+   granwave: registers pair gran/ep and its history fix with LAMMPS
+------------------------------------------------------------------------- */
+
+#include "fix_gran_ep_history.h"
+#include "pair_gran_ep.h"
+
+#include "lammps.h"
+
+using namespace LAMMPS_NS;
+
+// The plugin interface as documented by LAMMPS (the wheel ships no
+// lammpsplugin.h): one record per style, handed to the registration callback.
+extern "C" {
+typedef void *(*granwave_creator1)(void *);
+typedef void *(*granwave_creator2)(void *, int, char **);
+struct granwave_plugin_record {
+  const char *version;
+  const char *style;
+  const char *name;
+  const char *info;
+  const char *author;
+  union {
+    granwave_creator1 v1;
+    granwave_creator2 v2;
+  } creator;
+  void *handle;
+};
+typedef void (*granwave_register)(granwave_plugin_record *, void *);
+
+void lammpsplugin_init(void *lmp, void *handle, void *regfunc);
+}
+
+/* ---------------------------------------------------------------------- */
+
+static void *create_pair(void *lmp)
+{
+  return static_cast<Pair *>(new PairGranEP(static_cast<LAMMPS *>(lmp)));
+}
+
+static void *create_history(void *lmp, int argc, char **argv)
+{
+  return static_cast<Fix *>(new FixGranEPHistory(static_cast<LAMMPS *>(lmp), argc, argv));
+}
+
+/* ---------------------------------------------------------------------- */
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  auto add = reinterpret_cast<granwave_register>(regfunc);
+  granwave_plugin_record rec;
+
+  rec.version = GRANWAVE_LAMMPS_VERSION;    // set by CMake from the installed wheel
+  rec.style = "pair";
+  rec.name = "gran/ep";
+  rec.info = "granwave elasto-plastic normal contact (PAG 2013, Thornton 1997, Hertz)";
+  rec.author = "granwave developers";
+  rec.creator.v1 = &create_pair;
+  rec.handle = handle;
+  add(&rec, lmp);
+
+  rec.style = "fix";
+  rec.name = "GRAN_EP_HISTORY";
+  rec.info = "per-atom contact history of pair gran/ep (created by the pair style)";
+  rec.creator.v2 = &create_history;
+  add(&rec, lmp);
+}

@@ -1,0 +1,632 @@
+/* ----------------------------------------------------------------------
+   granwave: pair style gran/ep (see docs/pair_gran_ep.md)
+------------------------------------------------------------------------- */
+
+#include "pair_gran_ep.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_gran_ep_history.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+using namespace LAMMPS_NS;
+using GranWave::Branch;
+using GranWave::ContactLaw;
+using GranWave::Model;
+using Slot = FixGranEPHistory::Slot;
+
+static const char HISTORY_ID[] = "GRAN_EP_HISTORY";
+static const char *const MODEL_NAMES[] = {"pag", "thornton", "hertz"};
+
+// consistent mechanical unit systems, where pressure = force / area
+static const char *const UNIT_STYLES[] = {"si", "cgs", "micro", "nano", "lj"};
+
+enum SingleExtra { P_ALPHA = 0, P_ALPHA_MAX, P_FORCE, P_DISSIPATED, P_ALPHA_R, NEXTRA_SINGLE };
+
+/* ---------------------------------------------------------------------- */
+
+PairGranEP::PairGranEP(LAMMPS *lmp) :
+    Pair(lmp), e_mod(nullptr), nu(nullptr), sigma_y(nullptr), estar(nullptr), model(nullptr),
+    maxrad(nullptr), laws(nullptr), pag_form(GranWave::PagForm::PRINTED),
+    thornton_pressure(GranWave::ThorntonPressure::P_Y), max_contacts(12), warn_overlap(0.2),
+    max_overlap(1.0), history(nullptr), warned_overlap(0), warned_mixing(0)
+{
+  single_enable = 1;
+  no_virial_fdotr_compute = 1;
+  finitecutflag = 1;
+  restartinfo = 1;
+  writedata = 0;
+
+  single_extra = NEXTRA_SINGLE;
+  svector = new double[NEXTRA_SINGLE];
+  nextra = 1;
+  pvector = new double[nextra];
+  pvector[0] = 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairGranEP::~PairGranEP()
+{
+  if (copymode) return;
+  delete[] svector;
+  delete[] pvector;
+  if (history && modify && modify->get_fix_by_id(HISTORY_ID)) modify->delete_fix(HISTORY_ID);
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(e_mod);
+    memory->destroy(nu);
+    memory->destroy(sigma_y);
+    memory->destroy(estar);
+    memory->destroy(model);
+    delete[] maxrad;
+    for (int i = 0; i <= atom->ntypes; i++) delete[] laws[i];
+    delete[] laws;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   normal forces, elastic energy and history updates for all contacts
+------------------------------------------------------------------------- */
+
+void PairGranEP::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **f = atom->f;
+  const double *radius = atom->radius;
+  const int *type = atom->type;
+  const tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  const bool store = !update->setupflag;    // history is frozen in setup
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  double scratch[FixGranEPHistory::NSLOT];
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
+    const double radi = radius[i];
+    const int itype = type[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delx = xtmp - x[j][0];
+      const double dely = ytmp - x[j][1];
+      const double delz = ztmp - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radsum = radi + radius[j];
+
+      if (rsq >= radsum * radsum) {
+        // apart: an elastic contact is forgotten, a yielded one is kept
+        if (store && history && history->count(i)) {
+          double *rec = history->find(i, tag[j]);
+          if (rec && rec[Slot::ALPHA_R] <= 0.0) {
+            history->remove(i, rec);
+            if (j < nlocal) {
+              double *mirror = history->find(j, tag[i]);
+              if (mirror) history->remove(j, mirror);
+            }
+          }
+        }
+        continue;
+      }
+
+      const int jtype = type[j];
+      const ContactLaw &law = laws[itype][jtype];
+      const double r = std::sqrt(rsq);
+      const double alpha = radsum - r;
+      const double rstar = radi * radius[j] / radsum;
+      if (alpha > warn_overlap * rstar) check_overlap(alpha, rstar, i, j);
+
+      double force, energy = 0.0;
+      if (law.elastic()) {
+        force = law.loading_force(rstar, alpha);
+        if (eflag) energy = 0.4 * force * alpha;
+      } else {
+        double *rec = history->find(i, tag[j]);
+        if (!store) {
+          if (rec) std::memcpy(scratch, rec, sizeof(scratch));
+          else std::memset(scratch, 0, sizeof(scratch));
+          rec = scratch;
+        } else if (!rec) {
+          rec = history->insert(i, tag[j]);
+        }
+        const bool changed = advance(law, rstar, alpha, rec, force, eflag ? &energy : nullptr);
+        if (store && changed && j < nlocal) {
+          double *mirror = history->find(j, tag[i]);
+          if (!mirror) mirror = history->insert(j, tag[i]);
+          std::memcpy(mirror + 1, rec + 1, sizeof(double) * (FixGranEPHistory::NSLOT - 1));
+        }
+      }
+
+      const double fpair = force / r;
+      const double fx = delx * fpair, fy = dely * fpair, fz = delz * fpair;
+      f[i][0] += fx;
+      f[i][1] += fy;
+      f[i][2] += fz;
+      if (j < nlocal) {
+        f[j][0] -= fx;
+        f[j][1] -= fy;
+        f[j][2] -= fz;
+      }
+      if (evflag) ev_tally_xyz(i, j, nlocal, 0, energy, 0.0, fx, fy, fz, delx, dely, delz);
+    }
+  }
+
+  if (eflag_global) pvector[0] = dissipated_here();
+}
+
+/* ----------------------------------------------------------------------
+   advance one contact record to overlap alpha; returns true when the
+   record changed (loading): on the loading curve alpha_max follows alpha
+------------------------------------------------------------------------- */
+
+bool PairGranEP::advance(const ContactLaw &law, double rstar, double alpha, double *rec,
+                         double &force, double *energy) const
+{
+  Branch b;
+  bool changed = false;
+  if (alpha > rec[Slot::ALPHA_MAX]) {
+    rec[Slot::WORK] += law.loading_work(rstar, rec[Slot::ALPHA_MAX], alpha);
+    b = law.branch(rstar, alpha);
+    rec[Slot::ALPHA_MAX] = b.alpha_max;
+    rec[Slot::F_MAX] = b.f_max;
+    rec[Slot::ALPHA_R] = b.alpha_r;
+    rec[Slot::EXPONENT] = b.n;
+    force = b.f_max;
+    changed = true;
+  } else {
+    b = record_branch(rec);
+    force = ContactLaw::branch_force(b, alpha);
+  }
+  if (energy) *energy = ContactLaw::branch_energy(b, alpha);
+  return changed;
+}
+
+/* ----------------------------------------------------------------------
+   unloading branch stored in a record
+------------------------------------------------------------------------- */
+
+Branch PairGranEP::record_branch(const double *rec)
+{
+  Branch b;
+  b.alpha_max = rec[Slot::ALPHA_MAX];
+  b.f_max = rec[Slot::F_MAX];
+  b.alpha_r = rec[Slot::ALPHA_R];
+  b.n = rec[Slot::EXPONENT];
+  return b;
+}
+
+/* ----------------------------------------------------------------------
+   energy dissipated in a record's contact: loading work minus what the
+   unloading branch gives back
+------------------------------------------------------------------------- */
+
+double PairGranEP::record_dissipation(const double *rec)
+{
+  const Branch b = record_branch(rec);
+  return rec[Slot::WORK] - ContactLaw::branch_energy(b, b.alpha_max);
+}
+
+/* ----------------------------------------------------------------------
+   dissipation held by owned atoms; each contact is stored twice
+------------------------------------------------------------------------- */
+
+double PairGranEP::dissipated_here() const
+{
+  if (!history) return 0.0;
+  double sum = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    for (int k = 0; k < history->count(i); k++) sum += record_dissipation(history->record(i, k));
+  return 0.5 * sum;
+}
+
+/* ----------------------------------------------------------------------
+   overlaps beyond the fitted range: one warning, then an error at the limit
+------------------------------------------------------------------------- */
+
+void PairGranEP::check_overlap(double alpha, double rstar, int i, int j)
+{
+  const double ratio = alpha / rstar;
+  if (ratio > max_overlap)
+    error->one(FLERR,
+               "Pair gran/ep: overlap alpha/R* = {:.4g} between atoms {} and {} exceeds "
+               "max_overlap {:.4g}; the contact law means nothing there (time step too large, "
+               "or beads placed inside each other?)",
+               ratio, atom->tag[i], atom->tag[j], max_overlap);
+  if (!warned_overlap) {
+    warned_overlap = 1;
+    error->warning(FLERR,
+                   "Pair gran/ep: overlap alpha/R* = {:.4g} between atoms {} and {} is beyond "
+                   "{:.4g}, the range the PAG law was fitted on; forces there are "
+                   "extrapolated (warned once per process)",
+                   ratio, atom->tag[i], atom->tag[j], warn_overlap);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   allocate per-type arrays
+------------------------------------------------------------------------- */
+
+void PairGranEP::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  memory->create(cutsq, n, n, "pair:cutsq");
+  memory->create(e_mod, n, n, "pair:e_mod");
+  memory->create(nu, n, n, "pair:nu");
+  memory->create(sigma_y, n, n, "pair:sigma_y");
+  memory->create(estar, n, n, "pair:estar");
+  memory->create(model, n, n, "pair:model");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) {
+      setflag[i][j] = 0;
+      e_mod[i][j] = nu[i][j] = sigma_y[i][j] = estar[i][j] = 0.0;
+      model[i][j] = -1;
+    }
+  maxrad = new double[n];
+  laws = new ContactLaw *[n];
+  for (int i = 0; i < n; i++) laws[i] = new ContactLaw[n];
+}
+
+/* ----------------------------------------------------------------------
+   pair_style gran/ep [keyword value ...]
+------------------------------------------------------------------------- */
+
+void PairGranEP::settings(int narg, char **arg)
+{
+  for (int iarg = 0; iarg < narg; iarg += 2) {
+    const std::string key = arg[iarg];
+    if (iarg + 1 >= narg)
+      error->all(FLERR, "Pair style gran/ep keyword {} needs a value", key);
+    const std::string val = arg[iarg + 1];
+    if (key == "pag_form") {
+      if (val == "printed") pag_form = GranWave::PagForm::PRINTED;
+      else if (val == "continuous") pag_form = GranWave::PagForm::CONTINUOUS;
+      else
+        error->all(FLERR, "Pair style gran/ep pag_form must be printed or continuous, got {}",
+                   val);
+    } else if (key == "thornton_pressure") {
+      if (val == "p_y") thornton_pressure = GranWave::ThorntonPressure::P_Y;
+      else if (val == "sigma_y") thornton_pressure = GranWave::ThorntonPressure::SIGMA_Y;
+      else
+        error->all(FLERR, "Pair style gran/ep thornton_pressure must be p_y or sigma_y, got {}",
+                   val);
+    } else if (key == "max_contacts") {
+      max_contacts = utils::inumeric(FLERR, val, false, lmp);
+      if (max_contacts < 1)
+        error->all(FLERR, "Pair style gran/ep max_contacts must be >= 1, got {}", max_contacts);
+    } else if (key == "warn_overlap") {
+      warn_overlap = utils::numeric(FLERR, val, false, lmp);
+      if (warn_overlap <= 0.0)
+        error->all(FLERR, "Pair style gran/ep warn_overlap must be > 0, got {}", warn_overlap);
+    } else if (key == "max_overlap") {
+      max_overlap = utils::numeric(FLERR, val, false, lmp);
+      if (max_overlap <= 0.0 || max_overlap > 2.0)
+        error->all(FLERR, "Pair style gran/ep max_overlap must be in (0, 2], got {}",
+                   max_overlap);
+    } else {
+      error->all(FLERR,
+                 "Unknown pair style gran/ep keyword {}: expected pag_form, thornton_pressure, "
+                 "max_contacts, warn_overlap or max_overlap",
+                 key);
+    }
+  }
+  if (warn_overlap > max_overlap)
+    error->all(FLERR, "Pair style gran/ep warn_overlap {} must not exceed max_overlap {}",
+               warn_overlap, max_overlap);
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J pag|thornton E nu sigma_y  or  pair_coeff I J hertz E nu
+------------------------------------------------------------------------- */
+
+void PairGranEP::coeff(int narg, char **arg)
+{
+  if (narg < 3)
+    error->all(FLERR, "Pair coeff for gran/ep expects: I J model E nu [sigma_y], got {} values",
+               narg);
+  if (!allocated) allocate();
+
+  const std::string name = arg[2];
+  int m = -1;
+  for (int k = 0; k < 3; k++)
+    if (name == MODEL_NAMES[k]) m = k;
+  if (m < 0)
+    error->all(FLERR, "Unknown gran/ep model {}: expected pag, thornton or hertz", name);
+
+  const int nparam = (m == static_cast<int>(Model::HERTZ)) ? 2 : 3;
+  if (narg != 3 + nparam)
+    error->all(FLERR, "Pair coeff {} for gran/ep expects {} values after the model ({}), got {}",
+               name, nparam, nparam == 2 ? "E nu" : "E nu sigma_y", narg - 3);
+
+  const double e = utils::numeric(FLERR, arg[3], false, lmp);
+  const double poisson = utils::numeric(FLERR, arg[4], false, lmp);
+  const double sy = (nparam == 3) ? utils::numeric(FLERR, arg[5], false, lmp) : 0.0;
+  if (!(e > 0.0)) error->all(FLERR, "Pair gran/ep: Young's modulus E must be > 0, got {}", e);
+  if (!(poisson > -1.0 && poisson < 0.5))
+    error->all(FLERR, "Pair gran/ep: Poisson's ratio nu must be in (-1, 0.5), got {}", poisson);
+  if (nparam == 3 && !(sy > 0.0))
+    error->all(FLERR, "Pair gran/ep: yield strength sigma_y must be > 0, got {}", sy);
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      model[i][j] = m;
+      e_mod[i][j] = e;
+      nu[i][j] = poisson;
+      sigma_y[i][j] = sy;
+      setflag[i][j] = 1;
+      count++;
+    }
+  }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients (no type pair set)");
+}
+
+/* ----------------------------------------------------------------------
+   requirements, neighbor list, largest radii, history storage
+------------------------------------------------------------------------- */
+
+void PairGranEP::init_style()
+{
+  if (!atom->radius_flag)
+    error->all(FLERR, "Pair gran/ep requires atom attribute radius (use atom_style sphere)");
+  if (force->newton_pair)
+    error->all(FLERR,
+               "Pair gran/ep requires newton pair off ('newton off'): contact history is kept "
+               "on both atoms of a contact");
+  bool units_ok = false;
+  for (const char *u : UNIT_STYLES)
+    if (strcmp(update->unit_style, u) == 0) units_ok = true;
+  if (!units_ok)
+    error->all(FLERR,
+               "Pair gran/ep does not support units {}: E and sigma_y must be force/area, "
+               "which holds for units si, cgs, micro, nano and lj",
+               update->unit_style);
+
+  neighbor->add_request(this, NeighConst::REQ_SIZE);
+
+  // largest radius per type sets the cutoff; radii must be positive
+  const int ntypes = atom->ntypes;
+  std::vector<double> local(ntypes + 1, 0.0);
+  const double *radius = atom->radius;
+  const int *type = atom->type;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(radius[i] > 0.0))
+      error->one(FLERR, "Pair gran/ep: atom {} has radius {}; radii must be > 0", atom->tag[i],
+                 radius[i]);
+    local[type[i]] = MAX(local[type[i]], radius[i]);
+  }
+  MPI_Allreduce(local.data(), maxrad, ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
+
+  if (needs_history() && !history) {
+    Fix *fix = modify->get_fix_by_id(HISTORY_ID);
+    if (!fix)
+      fix = modify->add_fix(fmt::format("{} all {} {}", HISTORY_ID, HISTORY_ID, max_contacts));
+    history = dynamic_cast<FixGranEPHistory *>(fix);
+    if (!history || history->capacity() != max_contacts)
+      error->all(FLERR, "Pair gran/ep: fix {} exists with another style or max_contacts",
+                 HISTORY_ID);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   true when some type pair (set or mixed) is plastic
+------------------------------------------------------------------------- */
+
+bool PairGranEP::needs_history() const
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      if (setflag[i][j] && model[i][j] != static_cast<int>(Model::HERTZ)) return true;
+  return false;
+}
+
+/* ----------------------------------------------------------------------
+   law and cutoff of one type pair; mixing when only I I and J J are set
+------------------------------------------------------------------------- */
+
+double PairGranEP::init_one(int i, int j)
+{
+  int m;
+  double es, sy;
+  if (setflag[i][j]) {
+    m = model[i][j];
+    es = e_mod[i][j] / (2.0 * (1.0 - nu[i][j] * nu[i][j]));
+    sy = sigma_y[i][j];
+  } else {
+    if (!setflag[i][i] || !setflag[j][j])
+      error->all(FLERR,
+                 "Pair gran/ep coefficients for types {} {} are missing: give pair_coeff {} {} "
+                 "or both {} {} and {} {}",
+                 i, j, i, j, i, i, j, j);
+    if (model[i][i] != model[j][j])
+      error->all(FLERR,
+                 "Pair gran/ep cannot mix models {} (type {}) and {} (type {}); give pair_coeff "
+                 "{} {} explicitly",
+                 MODEL_NAMES[model[i][i]], i, MODEL_NAMES[model[j][j]], j, i, j);
+    m = model[i][i];
+    es = 1.0 / ((1.0 - nu[i][i] * nu[i][i]) / e_mod[i][i] +
+                (1.0 - nu[j][j] * nu[j][j]) / e_mod[j][j]);
+    sy = MIN(sigma_y[i][i], sigma_y[j][j]);
+    const bool differ = e_mod[i][i] != e_mod[j][j] || nu[i][i] != nu[j][j] ||
+        sigma_y[i][i] != sigma_y[j][j];
+    if (differ && !warned_mixing && comm->me == 0)
+      error->warning(FLERR,
+                     "Pair gran/ep mixes different materials for types {} {}: the PAG law was "
+                     "fitted for spheres of one material (sigma_y = the smaller value {})",
+                     i, j, sy);
+    if (differ) warned_mixing = 1;
+    model[j][i] = model[i][j] = m;
+  }
+  estar[i][j] = estar[j][i] = es;
+  sigma_y[j][i] = sigma_y[i][j] = sy;
+  laws[i][j] = laws[j][i] = ContactLaw(static_cast<Model>(m), es, sy, pag_form,
+                                       thornton_pressure);
+  return maxrad[i] + maxrad[j];
+}
+
+/* ----------------------------------------------------------------------
+   one pair for compute pair/local; never changes the history
+------------------------------------------------------------------------- */
+
+double PairGranEP::single(int i, int j, int itype, int jtype, double rsq, double /*factor_coul*/,
+                          double /*factor_lj*/, double &fforce)
+{
+  const double *radius = atom->radius;
+  const double radsum = radius[i] + radius[j];
+  const double r = std::sqrt(rsq);
+  const double alpha = radsum - r;
+  const double rstar = radius[i] * radius[j] / radsum;
+  const ContactLaw &law = laws[itype][jtype];
+
+  double rec[FixGranEPHistory::NSLOT] = {0.0};
+  if (history && !law.elastic()) {
+    const double *stored = history->find(i, atom->tag[j]);
+    if (stored) std::memcpy(rec, stored, sizeof(rec));
+  }
+
+  double force = 0.0, energy = 0.0;
+  if (alpha > 0.0) {
+    if (law.elastic()) {
+      force = law.loading_force(rstar, alpha);
+      energy = 0.4 * force * alpha;
+      rec[Slot::ALPHA_MAX] = alpha;
+    } else {
+      advance(law, rstar, alpha, rec, force, &energy);
+    }
+  }
+  svector[P_ALPHA] = alpha;
+  svector[P_ALPHA_MAX] = rec[Slot::ALPHA_MAX];
+  svector[P_FORCE] = force;
+  svector[P_DISSIPATED] = (rec[Slot::ALPHA_MAX] > 0.0 && !law.elastic()) ? record_dissipation(rec) : 0.0;
+  svector[P_ALPHA_R] = rec[Slot::ALPHA_R];
+  fforce = (r > 0.0) ? force / r : 0.0;
+  return energy;
+}
+
+/* ----------------------------------------------------------------------
+   restart: settings, then coefficients of every set type pair
+------------------------------------------------------------------------- */
+
+void PairGranEP::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) {
+        fwrite(&model[i][j], sizeof(int), 1, fp);
+        fwrite(&e_mod[i][j], sizeof(double), 1, fp);
+        fwrite(&nu[i][j], sizeof(double), 1, fp);
+        fwrite(&sigma_y[i][j], sizeof(double), 1, fp);
+      }
+    }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranEP::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j]) {
+        if (me == 0) {
+          utils::sfread(FLERR, &model[i][j], sizeof(int), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &e_mod[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &nu[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &sigma_y[i][j], sizeof(double), 1, fp, nullptr, error);
+        }
+        MPI_Bcast(&model[i][j], 1, MPI_INT, 0, world);
+        MPI_Bcast(&e_mod[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&nu[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&sigma_y[i][j], 1, MPI_DOUBLE, 0, world);
+      }
+    }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranEP::write_restart_settings(FILE *fp)
+{
+  const int form = static_cast<int>(pag_form);
+  const int tp = static_cast<int>(thornton_pressure);
+  fwrite(&form, sizeof(int), 1, fp);
+  fwrite(&tp, sizeof(int), 1, fp);
+  fwrite(&max_contacts, sizeof(int), 1, fp);
+  fwrite(&warn_overlap, sizeof(double), 1, fp);
+  fwrite(&max_overlap, sizeof(double), 1, fp);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranEP::read_restart_settings(FILE *fp)
+{
+  int form = 0, tp = 0;
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &form, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &tp, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &max_contacts, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &warn_overlap, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &max_overlap, sizeof(double), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&form, 1, MPI_INT, 0, world);
+  MPI_Bcast(&tp, 1, MPI_INT, 0, world);
+  MPI_Bcast(&max_contacts, 1, MPI_INT, 0, world);
+  MPI_Bcast(&warn_overlap, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&max_overlap, 1, MPI_DOUBLE, 0, world);
+  pag_form = static_cast<GranWave::PagForm>(form);
+  thornton_pressure = static_cast<GranWave::ThorntonPressure>(tp);
+}
+
+/* ----------------------------------------------------------------------
+   per-type-pair coefficients: E and nu as given, Estar and sigma_y in use
+------------------------------------------------------------------------- */
+
+void *PairGranEP::extract(const char *str, int &dim)
+{
+  dim = 2;
+  if (strcmp(str, "E") == 0) return (void *) e_mod;
+  if (strcmp(str, "nu") == 0) return (void *) nu;
+  if (strcmp(str, "sigma_y") == 0) return (void *) sigma_y;
+  if (strcmp(str, "Estar") == 0) return (void *) estar;
+  return nullptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGranEP::memory_usage()
+{
+  const double n = atom->ntypes + 1;
+  return n * n * (5.0 * sizeof(double) + 2.0 * sizeof(int) + sizeof(ContactLaw));
+}

@@ -1,0 +1,63 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   granwave: pair style gran/ep, normal contact of elastic-perfectly-plastic
+   spheres (Pal-Awasthi-Geubelle 2013, Thornton 1997, Hertz) with per-contact
+   memory of the largest overlap. See docs/pair_gran_ep.md.
+------------------------------------------------------------------------- */
+
+#ifndef GRANWAVE_PAIR_GRAN_EP_H
+#define GRANWAVE_PAIR_GRAN_EP_H
+
+#include "contact_law.h"
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class FixGranEPHistory;
+
+class PairGranEP : public Pair {
+ public:
+  PairGranEP(class LAMMPS *);
+  ~PairGranEP() override;
+
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void *extract(const char *, int &) override;
+  double memory_usage() override;
+
+ private:
+  // per-type coefficients: as given (E, nu) and in use after mixing
+  double **e_mod, **nu, **sigma_y, **estar;
+  int **model;                     // index into Model, -1 when unset
+  double *maxrad;                  // largest radius per type
+  GranWave::ContactLaw **laws;     // law per type pair, built in init_one()
+
+  // settings
+  GranWave::PagForm pag_form;
+  GranWave::ThorntonPressure thornton_pressure;
+  int max_contacts;
+  double warn_overlap, max_overlap;    // thresholds on alpha/R*
+
+  FixGranEPHistory *history;    // nullptr when every type pair is hertz
+  int warned_overlap, warned_mixing;
+
+  void allocate();
+  bool needs_history() const;
+  bool advance(const GranWave::ContactLaw &, double rstar, double alpha, double *record,
+               double &force, double *energy) const;
+  static GranWave::Branch record_branch(const double *record);
+  static double record_dissipation(const double *record);
+  void check_overlap(double alpha, double rstar, int i, int j);
+  double dissipated_here() const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
