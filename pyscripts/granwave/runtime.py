@@ -27,11 +27,11 @@ def mpi_library() -> str:
         files = md.files("mpich") or []
     except md.PackageNotFoundError as exc:
         raise RuntimeError("the mpich wheel is not installed (pip install 'lammps[mpi]')") from exc
-    libs = sorted(str(f) for f in files if os.path.basename(str(f)).startswith("libmpi.so"))
+    # the versioned shared object (libmpi.so itself is a linker script)
+    libs = [f for f in files if os.path.basename(str(f)) == "libmpi.so.12"]
     if not libs:
-        raise RuntimeError("the mpich wheel ships no libmpi.so")
-    match = next(f for f in files if str(f) == libs[0])
-    return os.path.realpath(str(match.locate()))
+        raise RuntimeError("the mpich wheel ships no libmpi.so.12")
+    return os.path.realpath(str(libs[0].locate()))
 
 
 def preload_mpi() -> None:

@@ -1,0 +1,88 @@
+"""Shared fixtures: in-process LAMMPS with the granwave plugin, and the command-line tools."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from granwave.runtime import new_lammps
+
+ROOT = Path(__file__).resolve().parents[1]
+INPUTS = ROOT / "inputs"
+BIN = Path(sys.executable).parent
+
+# the paper's brass beads (Sect. 3.2)
+BRASS = {"R": 4.7625e-3, "rho": 8500.0, "E": 115e9, "nu": 0.30, "sigma_y": 550e6}
+
+
+def var_args(variables: dict[str, Any]) -> list[str]:
+    """``-var name value`` arguments for LAMMPS."""
+    args: list[str] = []
+    for name, value in variables.items():
+        args += ["-var", name, str(value)]
+    return args
+
+
+@pytest.fixture
+def lammps_factory() -> Iterator[Callable[..., Any]]:
+    """Create in-process LAMMPS instances (closed at teardown).
+
+    Call it as ``lammps_factory(name=value, ...)``: keyword arguments become ``-var`` options.
+    """
+    made: list[Any] = []
+
+    def make(**variables: Any) -> Any:
+        lmp = new_lammps(["-log", "none", "-screen", "none", "-nocite", *var_args(variables)])
+        made.append(lmp)
+        return lmp
+
+    yield make
+    for lmp in made:
+        lmp.close()
+
+
+def run_lmp(
+    script: Path | str,
+    variables: dict[str, Any] | None = None,
+    nprocs: int = 1,
+    cwd: Path | str | None = None,
+    timeout: float = 600,
+) -> subprocess.CompletedProcess[str]:
+    """Run the ``lmp`` console script (under ``mpiexec -n nprocs`` if ``nprocs > 1``)."""
+    lmp = str(BIN / "lmp")
+    cmd = [lmp, "-in", str(script), "-log", "none", "-nocite", *var_args(variables or {})]
+    if nprocs > 1:
+        mpiexec = shutil.which("mpiexec", path=str(BIN)) or "mpiexec"
+        cmd = [mpiexec, "-n", str(nprocs), *cmd]
+    env = dict(os.environ)
+    return subprocess.run(
+        cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout, check=False
+    )
+
+
+def thermo_table(stdout: str) -> dict[str, list[float]]:
+    """Parse the last thermo block of a LAMMPS screen output into columns."""
+    lines = stdout.splitlines()
+    starts = [k for k, line in enumerate(lines) if line.split()[:1] == ["Step"]]
+    if not starts:
+        raise ValueError("no thermo output found")
+    header = lines[starts[-1]].split()
+    cols: dict[str, list[float]] = {h: [] for h in header}
+    for line in lines[starts[-1] + 1 :]:
+        parts = line.split()
+        if len(parts) != len(header):
+            break
+        try:
+            values = [float(p) for p in parts]
+        except ValueError:
+            break
+        for h, v in zip(header, values, strict=True):
+            cols[h].append(v)
+    return cols
