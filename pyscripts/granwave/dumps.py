@@ -1,0 +1,90 @@
+"""Readers for LAMMPS dump files written by the granwave inputs.
+
+``dump local`` files (per-contact output of ``inputs/chain.in``) are read with numpy; MDAnalysis
+cannot read them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True)
+class LocalFrame:
+    """One snapshot of a ``dump local`` file.
+
+    Attributes
+    ----------
+    step : int
+        Time step of the snapshot.
+    columns : tuple of str
+        Column names as written after ``ITEM: ENTRIES``.
+    data : ndarray, shape (rows, len(columns))
+        The entries.
+    """
+
+    step: int
+    columns: tuple[str, ...]
+    data: NDArray[np.float64]
+
+    def column(self, name: str) -> NDArray[np.float64]:
+        """Return one column by name.
+
+        Raises
+        ------
+        KeyError
+            If the file has no such column; the message lists the ones it has.
+        """
+        try:
+            return self.data[:, self.columns.index(name)]
+        except ValueError:
+            raise KeyError(f"no column {name!r} in dump; columns are {self.columns}") from None
+
+
+def read_local(path: str | Path) -> Iterator[LocalFrame]:
+    """Iterate over the snapshots of a ``dump local`` file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The dump file.
+
+    Yields
+    ------
+    LocalFrame
+        One per snapshot, in file order.
+
+    Raises
+    ------
+    ValueError
+        If the file is not a ``dump local`` file or a snapshot is truncated.
+    """
+    with open(path) as fh:
+        while True:
+            line = fh.readline()
+            if not line:
+                return
+            if not line.startswith("ITEM: TIMESTEP"):
+                raise ValueError(f"{path}: expected 'ITEM: TIMESTEP', got {line.strip()!r}")
+            step = int(fh.readline())
+            if not fh.readline().startswith("ITEM: NUMBER OF ENTRIES"):
+                raise ValueError(f"{path}: step {step} is not a dump local snapshot")
+            rows = int(fh.readline())
+            header = fh.readline()
+            while not header.startswith("ITEM: ENTRIES"):
+                header = fh.readline()
+                if not header:
+                    raise ValueError(f"{path}: step {step} has no ENTRIES header")
+            columns = tuple(header.split()[2:])
+            text = [fh.readline() for _ in range(rows)]
+            if rows and not text[-1]:
+                raise ValueError(f"{path}: step {step} is truncated")
+            data = (
+                np.loadtxt(text, ndmin=2) if rows else np.empty((0, len(columns)), dtype=float)
+            )
+            yield LocalFrame(step, columns, data)
