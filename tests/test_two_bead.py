@@ -98,5 +98,6 @@ def test_plastic_restitution(model: str, v: float, ratio: float, pag_form: str) 
     assert e == pytest.approx(e_exact, abs=1e-4)
     # energy closure: what was lost is what the contact reports as dissipated
     e_in = 0.5 * mstar * v * v
-    assert dis == pytest.approx(e_in * (1.0 - e_exact**2), rel=1e-3)
+    # (measured agreement ~1e-8: integration error; 1e-6 leaves room for other step sizes)
+    assert dis == pytest.approx(e_in * (1.0 - e_exact**2), rel=1e-6)
     assert 0.0 < e < 1.0
