@@ -12,6 +12,7 @@ from typing import Any
 
 import pytest
 
+from granwave.logs import parse_thermo
 from granwave.runtime import new_lammps
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,22 +68,5 @@ def run_lmp(
     )
 
 
-def thermo_table(stdout: str) -> dict[str, list[float]]:
-    """Parse the last thermo block of a LAMMPS screen output into columns."""
-    lines = stdout.splitlines()
-    starts = [k for k, line in enumerate(lines) if line.split()[:1] == ["Step"]]
-    if not starts:
-        raise ValueError("no thermo output found")
-    header = lines[starts[-1]].split()
-    cols: dict[str, list[float]] = {h: [] for h in header}
-    for line in lines[starts[-1] + 1 :]:
-        parts = line.split()
-        if len(parts) != len(header):
-            break
-        try:
-            values = [float(p) for p in parts]
-        except ValueError:
-            break
-        for h, v in zip(header, values, strict=True):
-            cols[h].append(v)
-    return cols
+# parse the last thermo block of LAMMPS output into columns
+thermo_table = parse_thermo

@@ -40,6 +40,26 @@ def plugin_dir() -> str:
     )
 
 
+def input_path(name: str) -> str:
+    """Return the installed copy of one of the repository's LAMMPS inputs.
+
+    Parameters
+    ----------
+    name : str
+        File name under ``inputs/``, e.g. ``"chain.in"``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the package holds no such input.
+    """
+    for base in granwave.__path__:
+        candidate = os.path.join(base, "inputs", name)
+        if os.path.isfile(candidate):
+            return os.path.abspath(candidate)
+    raise FileNotFoundError(f"no LAMMPS input {name!r} installed with granwave")
+
+
 def library_path(name: str) -> str:
     """Return the absolute path of one compiled granwave library.
 

@@ -1,0 +1,24 @@
+# granwave: set-up, demo and tests, each in its own virtual environment (.venv)
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+SOURCES := pyproject.toml CMakeLists.txt $(wildcard cmake/*.py pair_style/* pyscripts/granwave/*.py inputs/*.in)
+
+.PHONY: demo test lint clean
+
+$(VENV)/.installed: $(SOURCES)
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet ".[test,plot]"
+	touch $@
+
+## demo: set up, run the elastic and elasto-plastic chain and write figures to out/demo
+demo: $(VENV)/.installed
+	$(PY) -m granwave.demo --out out/demo
+
+## test: set up, check style and run the test suite
+test: $(VENV)/.installed
+	$(VENV)/bin/ruff check pyscripts tests benchmarks
+	$(PY) -m pytest -q
+
+clean:
+	rm -rf $(VENV) build out
