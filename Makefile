@@ -17,7 +17,7 @@ demo: $(VENV)/.installed
 
 ## test: set up, check style and run the test suite
 test: $(VENV)/.installed
-	$(VENV)/bin/ruff check pyscripts tests benchmarks
+	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
 
 clean:
