@@ -1,0 +1,188 @@
+"""Scenes: everything that defines one chain run, validated before any LAMMPS work starts."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+MODELS = ("pag", "thornton", "hertz")
+PAG_FORMS = ("printed", "continuous")
+PROFILES = ("uniform", "alternating", "tapered")
+
+# relative mismatch tolerated between a given impulse and 2 P T / pi
+_LOAD_RTOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Material:
+    """Elastic-perfectly-plastic bead material (SI units). Defaults: the paper's brass."""
+
+    E: float = 115e9
+    nu: float = 0.30
+    sigma_y: float = 550e6
+    rho: float = 8500.0
+
+    def __post_init__(self) -> None:
+        if not self.E > 0:
+            raise ValueError(f"Young's modulus E must be > 0, got {self.E}")
+        if not -1.0 < self.nu < 0.5:
+            raise ValueError(f"Poisson's ratio nu must be in (-1, 0.5), got {self.nu}")
+        if not self.sigma_y > 0:
+            raise ValueError(f"yield strength sigma_y must be > 0, got {self.sigma_y}")
+        if not self.rho > 0:
+            raise ValueError(f"density rho must be > 0, got {self.rho}")
+
+    @property
+    def estar(self) -> float:
+        """Effective modulus of two beads of this material, E / (2 (1 - nu^2))."""
+        return self.E / (2.0 * (1.0 - self.nu**2))
+
+
+BRASS = Material()
+
+
+@dataclass(frozen=True)
+class ChainScene:
+    """A 1-D chain of beads hit on bead 1 by a half-sine force (``inputs/chain.in``).
+
+    Give the load either as the amplitude ``P`` or as the impulse ``impulse`` = 2 P T / pi,
+    with the duration ``T``; both may be given only if they agree.
+
+    Parameters
+    ----------
+    n_beads : int
+        Beads in the chain, at least 2.
+    radius : float
+        Radius of bead 1 (m).
+    profile : {"uniform", "alternating", "tapered"}
+        Radii along the chain: all equal; odd beads ``radius`` and even beads ``radius2``;
+        or ``radius * taper**(i-1)``.
+    radius2 : float, optional
+        Radius of the even beads for ``alternating`` (defaults to ``radius``).
+    taper : float
+        Ratio of successive radii for ``tapered`` (> 0, not 1).
+    material : Material
+        Bead material.
+    model, pag_form : str
+        Contact model and PAG form, as in ``pair_style gran/ep``.
+    P, T, impulse : float
+        Pulse amplitude (N), duration (s) and impulse (N s).
+    dt, t_end : float
+        Time step and simulated time (s).
+    sample_every : int
+        Steps between per-contact samples (dump local); 0 for none.
+    thermo_every : int
+        Steps between energy samples.
+    """
+
+    n_beads: int = 100
+    radius: float = 4.7625e-3
+    profile: str = "uniform"
+    radius2: float | None = None
+    taper: float = 0.95
+    material: Material = field(default_factory=Material)
+    model: str = "pag"
+    pag_form: str = "printed"
+    P: float | None = 20e3
+    T: float = 10e-6
+    impulse: float | None = None
+    dt: float = 5e-9
+    t_end: float = 200e-6
+    sample_every: int = 20
+    thermo_every: int = 1000
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.n_beads, int) or self.n_beads < 2:
+            raise ValueError(f"n_beads must be an integer >= 2, got {self.n_beads!r}")
+        if not self.radius > 0:
+            raise ValueError(f"radius must be > 0, got {self.radius}")
+        if self.profile not in PROFILES:
+            raise ValueError(f"unknown profile {self.profile!r}: expected one of {PROFILES}")
+        if self.radius2 is not None and not self.radius2 > 0:
+            raise ValueError(f"radius2 must be > 0, got {self.radius2}")
+        if self.profile == "tapered" and not (self.taper > 0 and self.taper != 1.0):
+            raise ValueError(f"taper must be > 0 and not 1 for a tapered chain, got {self.taper}")
+        if self.model not in MODELS:
+            raise ValueError(f"unknown model {self.model!r}: expected one of {MODELS}")
+        if self.pag_form not in PAG_FORMS:
+            raise ValueError(f"unknown pag_form {self.pag_form!r}: expected one of {PAG_FORMS}")
+        if not self.T > 0:
+            raise ValueError(f"pulse duration T must be > 0, got {self.T}")
+        if self.P is None and self.impulse is None:
+            raise ValueError("give the load as P (amplitude) or impulse, with T")
+        if self.P is not None and not self.P > 0:
+            raise ValueError(f"pulse amplitude P must be > 0, got {self.P}")
+        if self.impulse is not None and not self.impulse > 0:
+            raise ValueError(f"impulse must be > 0, got {self.impulse}")
+        if self.P is not None and self.impulse is not None:
+            implied = 2.0 * self.P * self.T / math.pi
+            if abs(implied - self.impulse) > _LOAD_RTOL * self.impulse:
+                raise ValueError(
+                    f"contradictory load: P = {self.P} N and T = {self.T} s give an impulse of "
+                    f"{implied} N s, not impulse = {self.impulse} N s; give P or impulse"
+                )
+        if not self.dt > 0:
+            raise ValueError(f"time step dt must be > 0, got {self.dt}")
+        if not self.t_end > self.dt:
+            raise ValueError(f"t_end must exceed dt, got t_end = {self.t_end}, dt = {self.dt}")
+        for name in ("sample_every", "thermo_every"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < (0 if name == "sample_every" else 1):
+                raise ValueError(f"{name} must be an integer >= "
+                                 f"{0 if name == 'sample_every' else 1}, got {value!r}")
+
+    @property
+    def amplitude(self) -> float:
+        """Pulse amplitude P (N), from P or from the impulse."""
+        if self.P is not None:
+            return float(self.P)
+        assert self.impulse is not None
+        return float(self.impulse) * math.pi / (2.0 * self.T)
+
+    @property
+    def total_impulse(self) -> float:
+        """Impulse of the pulse, 2 P T / pi (N s)."""
+        return 2.0 * self.amplitude * self.T / math.pi
+
+    @property
+    def steps(self) -> int:
+        """Number of time steps of the run."""
+        return round(self.t_end / self.dt)
+
+    def radii(self) -> list[float]:
+        """Radius of every bead, bead 1 first (m)."""
+        r2 = self.radius if self.radius2 is None else self.radius2
+        if self.profile == "uniform":
+            return [self.radius] * self.n_beads
+        if self.profile == "alternating":
+            return [self.radius if i % 2 == 0 else r2 for i in range(self.n_beads)]
+        return [self.radius * self.taper**i for i in range(self.n_beads)]
+
+    def variables(self, out: str) -> dict[str, str]:
+        """The ``-var`` settings of ``inputs/chain.in`` for this scene, writing into ``out``."""
+        m = self.material
+        values: dict[str, Any] = {
+            "N": self.n_beads, "R": self.radius, "profile": self.profile,
+            "R2": self.radius if self.radius2 is None else self.radius2, "q": self.taper,
+            "rho": m.rho, "E": m.E, "nu": m.nu, "sigma_y": m.sigma_y,
+            "model": self.model, "pag_form": self.pag_form,
+            "P": self.amplitude, "T": self.T, "dt": self.dt, "t_end": self.t_end,
+            "thermo_every": self.thermo_every, "dump_every": self.sample_every, "out": out,
+        }
+        return {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+
+    def to_dict(self) -> dict[str, Any]:
+        """All parameters, as plain data (for storing with results)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ChainScene:
+        """Inverse of :meth:`to_dict`."""
+        data = dict(data)
+        data["material"] = Material(**data.get("material", {}))
+        return cls(**data)
+
+    def with_(self, **changes: Any) -> ChainScene:
+        """A copy with some parameters changed (validated again)."""
+        return replace(self, **changes)

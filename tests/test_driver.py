@@ -1,0 +1,89 @@
+"""The chain scene and driver: validation before LAMMPS starts, and agreement with lmp."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granwave import driver
+from granwave.dumps import read_local
+from granwave.scene import ChainScene, Material
+from tests.conftest import INPUTS, run_lmp
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"n_beads": 1}, "n_beads must be an integer >= 2"),
+        ({"T": 0.0}, "pulse duration T must be > 0"),
+        ({"T": -1e-6}, "pulse duration T must be > 0"),
+        ({"radius": -1e-3}, "radius must be > 0"),
+        ({"radius2": -1e-3, "profile": "alternating"}, "radius2 must be > 0"),
+        ({"model": "hooke"}, "unknown model 'hooke'"),
+        ({"profile": "random"}, "unknown profile"),
+        ({"profile": "tapered", "taper": 1.0}, "taper must be > 0 and not 1"),
+        ({"P": 20e3, "impulse": 1.0}, "contradictory load"),
+        ({"P": None, "impulse": None}, "give the load as P"),
+        ({"P": -5.0}, "amplitude P must be > 0"),
+        ({"dt": 0.0}, "time step dt must be > 0"),
+        ({"sample_every": -1}, "sample_every must be an integer >= 0"),
+    ],
+)
+def test_bad_scene(changes: dict[str, object], message: str) -> None:
+    """Each bad scene raises ValueError naming the value, before any LAMMPS work."""
+    with pytest.raises(ValueError, match=message):
+        ChainScene(**changes)  # type: ignore[arg-type]
+
+
+def test_bad_material() -> None:
+    with pytest.raises(ValueError, match="Poisson's ratio nu must be in"):
+        Material(nu=0.5)
+
+
+def test_load_from_impulse() -> None:
+    """Impulse and T define P = pi I / (2 T); a consistent P and impulse are accepted."""
+    scene = ChainScene(P=None, impulse=0.127, T=10e-6)
+    assert scene.amplitude == pytest.approx(math.pi * 0.127 / 2e-5, rel=1e-15)
+    both = ChainScene(P=20e3, impulse=2 * 20e3 * 10e-6 / math.pi, T=10e-6)
+    assert both.total_impulse == pytest.approx(both.impulse, rel=1e-12)
+
+
+def test_round_trip() -> None:
+    scene = ChainScene(n_beads=7, profile="tapered", taper=0.9, material=Material(sigma_y=800e6))
+    assert ChainScene.from_dict(scene.to_dict()) == scene
+
+
+def test_contact_positions() -> None:
+    """Contact points of a just-touching chain from the radii."""
+    x = driver.contact_positions([1.0, 2.0, 0.5])
+    # centres 0, 3, 5.5; contact k sits at the right surface of bead k
+    assert x.tolist() == [1.0, 5.0]
+
+
+def test_driver_matches_lmp(tmp_path: Path) -> None:
+    """The in-process driver (run in chunks) gives the peak forces of ``lmp -in chain.in``."""
+    scene = ChainScene(n_beads=30, t_end=60e-6, sample_every=20, thermo_every=1000)
+    result = driver.run_scene(scene, tmp_path / "driver", chunks=7)
+    direct = tmp_path / "direct"
+    direct.mkdir()
+    proc = run_lmp(INPUTS / "chain.in", scene.variables(str(direct)), cwd=direct)
+    assert proc.returncode == 0, proc.stdout[-2000:]
+    peak = np.zeros(scene.n_beads - 1)
+    for frame in read_local(direct / "contacts.dump"):
+        if frame.data.size:
+            k = np.minimum(frame.column("c_pid[1]"), frame.column("c_pid[2]")).astype(int) - 1
+            np.maximum.at(peak, k, frame.column("c_contact[3]"))
+    # chunked runs continue the same trajectory (run ... start/stop, pre no): identical within
+    # the 12 significant digits written to the dump
+    assert result.peak_forces() == pytest.approx(peak, rel=1e-11)
+    assert result.energy_closure() < 1e-5
+    assert result.dissipated.sum() == pytest.approx(result.thermo["v_dissipated"][-1], rel=1e-9)
+    # in 60 us the plastic front has passed 7 contacts (measured) and no more than ~15
+    reached = result.reached()
+    assert reached[:6].all() and not reached[15:].any()
+    # it moves at a few hundred m/s to ~1.3 km/s (brass, 20 kN): finite and positive
+    v = result.leading_velocity()[:5]
+    assert np.all((v > 100.0) & (v < 3000.0))
