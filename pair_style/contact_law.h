@@ -171,12 +171,13 @@ class ContactLaw {
   }
 
   /* --------------------------------------------------------------------
-     work of the loading curve from alpha_a to alpha_b (alpha_a < alpha_b):
+     work of the loading curve from alpha_a to alpha_b (zero if alpha_b <= alpha_a):
      closed form where there is one, 5-point Gauss-Legendre otherwise
   ----------------------------------------------------------------------- */
 
   double loading_work(double rstar, double alpha_a, double alpha_b) const
   {
+    if (alpha_a < 0.0) alpha_a = 0.0;    // no force, no work, while apart
     if (alpha_b <= alpha_a) return 0.0;
     const double ay = ky_ * rstar;
     double work = 0.0;
@@ -232,7 +233,7 @@ class ContactLaw {
     return pbar * area;
   }
 
-  // 5-point Gauss-Legendre on sub-intervals no wider than 4 alpha_y
+  // 5-point Gauss-Legendre on sub-intervals no wider than alpha_y (relative error < 1e-10)
   double gauss(double rstar, double a, double b) const
   {
     static constexpr double X[5] = {0.0, 0.5384693101056831, -0.5384693101056831,
@@ -241,7 +242,7 @@ class ContactLaw {
                                     0.4786286704993665, 0.2369268850561891,
                                     0.2369268850561891};
     const double ay = ky_ * rstar;
-    const int nsub = 1 + static_cast<int>((b - a) / (4.0 * ay));
+    const int nsub = 1 + static_cast<int>((b - a) / ay);
     const double h = (b - a) / nsub;
     double sum = 0.0;
     for (int k = 0; k < nsub; ++k) {

@@ -13,11 +13,11 @@ Tolerances
     smallest defect measured here (the 3.1e-3 force jump at yield).
 ``RTOL_GAUSS``
     The law integrates plastic loading with 5-point Gauss-Legendre on panels of at most
-    4 alpha_y. On the first panel [1, 5] alpha_y the integrand alpha^1.14 has its branch point
-    at alpha = 0, only alpha_y beyond the panel's end; the Bernstein-ellipse parameter is then
-    rho = 1.5 + sqrt(1.25) = 2.62 and the error decays only like rho^-10 = 6.6e-5 times a
-    small constant. Measured worst case over [0, 1000] alpha_y: 4.4e-8 relative. 1e-7 bounds
-    it; a wrong constant changes the work by >= 1e-3 relative and would still fail.
+    1 alpha_y. On the first panel [1, 2] alpha_y the integrand alpha^1.14 has its branch point
+    at alpha = 0, three half-widths from the panel's centre; the Bernstein-ellipse parameter is
+    rho = 3 + sqrt(8) = 5.83 and the error decays like rho^-10 = 2e-8 times a small constant.
+    Measured worst case over [0, 1000] alpha_y: 2.4e-12 relative (it was 4.4e-8 with panels of
+    4 alpha_y). 1e-10 bounds it; a wrong constant changes the work by >= 1e-3 relative.
 ``EPSREL_QUAD``
     Requested relative accuracy of :func:`scipy.integrate.quad` (smooth pieces, kinks passed
     as break points): 1e-12, far below every tolerance it is compared with.
@@ -49,7 +49,7 @@ RSTAR_UNEQUAL = R_SMALL * R_LARGE / (R_SMALL + R_LARGE)  # Eq. 1
 RSTARS = [RSTAR_EQUAL, RSTAR_UNEQUAL]
 
 RTOL_CLOSED = 1e-12
-RTOL_GAUSS = 1e-7
+RTOL_GAUSS = 1e-10
 EPSREL_QUAD = 1e-12
 
 # continuous-form constants, derived here from their definitions
