@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR, LMP_TYPE_VECTOR
 
-from tests.conftest import BRASS
+from tests.conftest import BRASS, run_lmp
 
 Factory = Callable[..., Any]
 
@@ -542,3 +542,50 @@ def test_wildcards_and_reversed_types(lammps_factory: Factory) -> None:
     assert e_mod[1][1] == e_mod[2][2] == E
     assert e_mod[1][2] == 150e9
     assert lmp.get_thermo("pe") > 0.0
+
+
+def test_pair_local_has_five_fields(lammps_factory: Factory) -> None:
+    fails(
+        lammps_factory(),
+        touching_pair() + "compute c all pair/local p6 cutoff radius\nrun 0",
+        r"Pair style does not have extra field requested by compute pair/local",
+    )
+
+
+def test_pair_compute_has_one_extra_value(lammps_factory: Factory) -> None:
+    fails(
+        lammps_factory(),
+        touching_pair()
+        + "compute c all pair gran/ep\nvariable x equal c_c[2]\nthermo_style custom step v_x\n"
+        "run 0",
+        r"compute vector is accessed out-of-range",
+    )
+
+
+@pytest.mark.parametrize("fix", ["nve", "GRAN_EP_HISTORY 5"])
+def test_history_fix_id_taken(lammps_factory: Factory, fix: str) -> None:
+    """A user fix with the internal ID but another style or capacity is refused."""
+    fails(
+        lammps_factory(),
+        touching_pair() + f"fix GRAN_EP_HISTORY all {fix}\nrun 0",
+        r"Pair gran/ep: fix GRAN_EP_HISTORY exists with another style or max_contacts",
+    )
+
+
+def test_deleting_the_history_fix_is_not_a_crash(tmp_path: Path) -> None:
+    """``unfix GRAN_EP_HISTORY`` (the ID is documented) and another run must end in a LAMMPS
+    error naming the fix, or carry on; the process must not die without a message.
+
+    Fails at present: the pair style keeps its pointer to the deleted fix (init_style() looks
+    the fix up only while it has none) and the next run uses freed memory; the process dies
+    (exit status 245 here) in the middle of the run's setup. Run in a subprocess so that the
+    crash cannot take pytest down.
+    """
+    script = tmp_path / "unfix.in"
+    script.write_text(three_in_a_row(12, steps=10000) + "unfix GRAN_EP_HISTORY\nrun 10000\n")
+    proc = run_lmp(script, cwd=tmp_path, timeout=120)
+    out = proc.stdout + proc.stderr
+    if proc.returncode != 0:
+        assert re.search(r"ERROR.*GRAN_EP_HISTORY", out), (
+            f"exit status {proc.returncode} without a LAMMPS error; output ends:\n{out[-800:]}"
+        )

@@ -12,6 +12,7 @@ everything of interest would stay on rank 0 in that time.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,8 +43,8 @@ THERMO_EVERY = 1000
 
 # dump local writes %.12g: a printed value is within 5e-12 (relative) of the double, so 1e-10
 # allows for rounding on both sides and nothing else; a rank working from a stale or missing
-# contact record would be off by far more (alpha_max changes by ~1e-6 relative per step of
-# loading near the wave front)
+# contact record would be off by far more (a loading contact's alpha_max grows by ~1e-3 of
+# itself per 5 ns step: 0 to 3e-4 m in ~2000 steps at bead 1)
 DUMP_RTOL = 1e-10
 # chain.in prints thermo with %.10g: two runs equal up to the last bits of a global sum can
 # still print 1 apart in the 10th significant digit, which is up to 1e-9 relative
@@ -208,3 +209,30 @@ def test_records_migrate_with_their_atom(drifting: dict[int, Path]) -> None:
     for s, m in zip(thermo[1]["v_dissipated"], thermo[2]["v_dissipated"], strict=True):
         assert math.isclose(s, m, rel_tol=TIGHT, abs_tol=0.0)
     assert thermo[1]["v_dissipated"][-1] > 0.0
+
+
+def test_overlap_error_on_rank_one(tmp_path: Path) -> None:
+    """Beads placed inside each other on rank 1 stop a 2-rank run with the error naming them
+    (error->one and MPI_Abort), instead of hanging or dying silently."""
+    d = 2.0 * Chain().radius
+    script = tmp_path / "overlap.in"
+    script.write_text(
+        "units si\natom_style sphere\natom_modify map array\nnewton off\nboundary f f f\n"
+        "processors 2 1 1\nregion box block -0.05 0.05 -0.05 0.05 -0.05 0.05\n"
+        "create_box 1 box\n"
+        "create_atoms 1 single -0.03 0 0 units box\n"  # rank 0 owns this bead only
+        "create_atoms 1 single 0.02 0 0 units box\n"
+        f"create_atoms 1 single {0.02 + d - 0.15 * d / 4} 0 0 units box\n"  # alpha = 0.15 R*
+        f"set type 1 diameter {d}\nset type 1 density 8500\n"
+        "pair_style gran/ep warn_overlap 0.05 max_overlap 0.1\n"
+        f"pair_coeff 1 1 pag {Chain().e_mod} {Chain().nu} {Chain().sigma_y}\n"
+        "run 0\n"
+    )
+    proc = run_lmp(script, nprocs=2, cwd=tmp_path, timeout=60)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert re.search(
+        r"ERROR on proc 1: Pair gran/ep: overlap alpha/R\* = 0\.15 between atoms (2 and 3|3 and 2) "
+        r"exceeds max_overlap 0\.1",
+        out,
+    ), out[-2000:]

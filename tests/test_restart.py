@@ -402,3 +402,15 @@ def test_restart_refuses_a_smaller_max_contacts(
             read_restart_commands(restart)
             + "pair_style gran/ep max_contacts 1\nfix 1 all nve\nrun 0\n"
         )
+
+
+def test_restart_does_not_restore_newton(
+    lammps_factory: Callable[..., Any], tmp_path: Path
+) -> None:
+    """A restart file does not set ``newton``: without ``newton off`` before ``read_restart``
+    LAMMPS keeps its default (on), which the pair style refuses with a clear error."""
+    restart = tmp_path / "collision.restart"
+    collision_restart(restart, 2, beads=2)
+    lmp = lammps_factory()
+    with pytest.raises(Exception, match=r"Pair gran/ep requires newton pair off"):
+        lmp.commands_string(f"read_restart {restart}\nfix 1 all nve\nrun 0\n")
