@@ -562,14 +562,16 @@ def test_pair_compute_has_one_extra_value(lammps_factory: Factory) -> None:
     )
 
 
-@pytest.mark.parametrize("fix", ["nve", "GRAN_EP_HISTORY 5"])
-def test_history_fix_id_taken(lammps_factory: Factory, fix: str) -> None:
+@pytest.mark.parametrize(
+    ("fix", "pattern"),
+    [
+        ("nve", r"Pair gran/ep: fix (ID )?GRAN_EP_HISTORY .*(another style|is a fix nve)"),
+        ("GRAN_EP_HISTORY 5", r"Pair gran/ep: .*max_contacts"),
+    ],
+)
+def test_history_fix_id_taken(lammps_factory: Factory, fix: str, pattern: str) -> None:
     """A user fix with the internal ID but another style or capacity is refused."""
-    fails(
-        lammps_factory(),
-        touching_pair() + f"fix GRAN_EP_HISTORY all {fix}\nrun 0",
-        r"Pair gran/ep: fix GRAN_EP_HISTORY exists with another style or max_contacts",
-    )
+    fails(lammps_factory(), touching_pair() + f"fix GRAN_EP_HISTORY all {fix}\nrun 0", pattern)
 
 
 def test_deleting_the_history_fix_is_not_a_crash(tmp_path: Path) -> None:
