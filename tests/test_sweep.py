@@ -1,0 +1,250 @@
+"""Sweeps: one atomic file per run, resumption after SIGKILL, workers, the paper's Table 1."""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import granwave
+from granwave import driver
+from granwave.scene import ChainScene, Material
+from granwave.sweep import Sweep, run_sweep, scene_key, table1_scenes
+
+# tiny runs (1000 steps of 7 contacts, ~15 ms each) with a few samples and thermo lines
+TINY = ChainScene(n_beads=8, t_end=5e-6, sample_every=50, thermo_every=200)
+SCENES = [TINY, TINY.with_(P=5e3), TINY.with_(model="hertz"), TINY.with_(profile="tapered")]
+
+ARRAYS = ("times", "forces", "dissipated", "contact_x")
+
+
+def identical(a: driver.ChainResult, b: driver.ChainResult) -> None:
+    """Assert two results hold the same arrays bit for bit (not merely close)."""
+    for name in ARRAYS:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype == np.float64, name
+        assert x.shape == y.shape, name
+        assert x.tobytes() == y.tobytes(), name
+    assert list(a.thermo) == list(b.thermo)
+    for column in a.thermo:
+        assert np.asarray(a.thermo[column]).tobytes() == np.asarray(b.thermo[column]).tobytes()
+    assert a.scene == b.scene
+    assert a.lammps_version == b.lammps_version
+
+
+def run_files(directory: Path) -> list[str]:
+    """Names of every file in ``runs/``, temporary ones included."""
+    runs = directory / "runs"
+    return sorted(p.name for p in runs.iterdir()) if runs.is_dir() else []
+
+
+def test_key() -> None:
+    """Equal scenes share a key; changing any one parameter changes it."""
+    key = scene_key(TINY)
+    assert len(key) == 16 and all(c in "0123456789abcdef" for c in key)
+    assert scene_key(ChainScene.from_dict(TINY.to_dict())) == key
+    # P = 20000 and 20000.0 compare equal and give the same run
+    assert TINY.with_(P=20000) == TINY and scene_key(TINY.with_(P=20000)) == key
+    changed = [TINY.with_(n_beads=9), TINY.with_(P=20e3 * (1 + 2**-52)), TINY.with_(dt=4e-9),
+               TINY.with_(material=Material(sigma_y=551e6)), TINY.with_(pag_form="continuous"),
+               TINY.with_(radius2=TINY.radius)]
+    keys = {scene_key(s) for s in changed}
+    assert len(keys) == len(changed) and key not in keys
+
+
+def test_store_load_round_trip(tmp_path: Path) -> None:
+    """A stored run is one file; loading it gives the same arrays bit for bit and metadata."""
+    result = driver.run_scene(TINY, tmp_path / "scratch")
+    sweep = Sweep(tmp_path / "sweep")
+    before = dt.datetime.now(dt.timezone.utc).replace(microsecond=0)
+    key = sweep.store(result, wall_time=1.25)
+    after = dt.datetime.now(dt.timezone.utc)
+    assert key == scene_key(TINY)
+    assert run_files(sweep.directory) == [f"{key}.npz"]
+    assert sweep.done_keys() == {key} and key in sweep
+
+    loaded = sweep.load(key)
+    assert loaded.forces.shape == (21, 7)          # samples at steps 0, 50, ..., 1000
+    assert np.any(loaded.forces > 0)               # the run is not trivially empty
+    identical(loaded, result)
+    assert loaded.thermo == result.thermo
+
+    meta = sweep.metadata(key)
+    assert meta["scene"] == TINY.to_dict()
+    assert meta["granwave_version"] == granwave.__version__
+    assert meta["lammps_version"] == result.lammps_version
+    assert meta["wall_time"] == 1.25
+    # the date is written to the second: it lies between the whole second before the store
+    # and the time just after it
+    assert before <= dt.datetime.fromisoformat(meta["date"]) <= after
+    journal = [json.loads(line) for line in sweep.journal.read_text().splitlines()]
+    assert journal == [{"key": key, "wall_time": 1.25, "date": meta["date"],
+                        "pid": os.getpid()}]
+
+    with pytest.raises(KeyError, match="no stored run"):
+        sweep.load("0123456789abcdef")
+    # a file under another scene's key is refused, not returned as that scene
+    other = scene_key(SCENES[1])
+    os.link(sweep.path(key), sweep.path(other))
+    with pytest.raises(ValueError, match="holds the run of another scene"):
+        sweep.load(other)
+
+
+# run in a separate interpreter: a sweep whose second run hangs just before its file is renamed
+# into place, so that the kill lands mid-sweep with a temporary file and scratch left behind
+_KILLED_SWEEP = """
+import json, os, sys, time
+from granwave import sweep
+from granwave.scene import ChainScene
+
+scenes = [ChainScene.from_dict(d) for d in json.loads(sys.argv[1])]
+rename = os.replace
+renamed = []
+
+def replace_then_hang(src, dst):
+    if renamed:
+        time.sleep(600)
+    rename(src, dst)
+    renamed.append(dst)
+
+sweep.os.replace = replace_then_hang
+sweep.run_sweep(scenes, sys.argv[2], progress=False)
+"""
+
+
+def test_killed_sweep_resumes(tmp_path: Path) -> None:
+    """A sweep killed part-way, then restarted, stores every run once and recomputes none."""
+    directory = tmp_path / "sweep"
+    scenes = json.dumps([s.to_dict() for s in SCENES])
+    proc = subprocess.Popen([sys.executable, "-c", _KILLED_SWEEP, scenes, str(directory)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    sweep = Sweep(directory)
+    deadline = time.monotonic() + 120       # generous: the tiny runs take < 2 s in all
+    try:
+        while not (len(sweep.done_keys()) == 1 and len(run_files(directory)) == 2):
+            assert proc.poll() is None, f"the sweep ended before the kill: {proc.communicate()}"
+            assert time.monotonic() < deadline, "the first run did not appear"
+            time.sleep(0.005)
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.communicate()
+    assert proc.returncode == -signal.SIGKILL
+
+    # at the kill: the first run stored, the second written but not renamed, its scratch left
+    first = scene_key(SCENES[0])
+    assert sweep.done_keys() == {first}
+    assert [n for n in run_files(directory) if n.endswith(".tmp")]
+    assert sweep.scratch(scene_key(SCENES[1])).is_dir()
+    stat = sweep.path(first).stat()
+    killed_journal = sweep.journal.read_text().splitlines()
+
+    keys = run_sweep(SCENES, directory, progress=False)
+    assert keys == [scene_key(s) for s in SCENES]
+    # every run present exactly once, nothing else in runs/, scratch removed
+    assert run_files(directory) == sorted(f"{k}.npz" for k in keys)
+    assert not sweep.scratch_dir.exists()
+    # the run finished before the kill was not rewritten
+    again = sweep.path(first).stat()
+    assert (again.st_ino, again.st_mtime_ns, again.st_size) == (
+        stat.st_ino, stat.st_mtime_ns, stat.st_size)
+    # and this process computed exactly the other runs, each once
+    journal = [json.loads(line) for line in sweep.journal.read_text().splitlines()]
+    assert [e["key"] for e in journal[: len(killed_journal)]] == [first]
+    assert [e["key"] for e in journal if e["pid"] == os.getpid()] == keys[1:]
+    for key, scene in zip(keys, SCENES, strict=True):
+        assert sweep.load(key).scene == scene
+
+    # a third call finds everything stored and runs nothing
+    assert run_sweep(SCENES, directory, progress=False) == keys
+    assert len(sweep.journal.read_text().splitlines()) == len(SCENES)
+
+
+def test_workers_bitwise(tmp_path: Path) -> None:
+    """Two worker processes store the same arrays, bit for bit, as one in-process sweep."""
+    serial = run_sweep(SCENES, tmp_path / "serial", workers=1, progress=False)
+    pooled = run_sweep(SCENES, tmp_path / "pooled", workers=2, progress=False)
+    assert serial == pooled
+    one, two = Sweep(tmp_path / "serial"), Sweep(tmp_path / "pooled")
+    for key in serial:
+        identical(one.load(key), two.load(key))
+    # the runs were computed in the worker processes, stored here as they finished
+    assert {json.loads(line)["pid"] for line in two.journal.read_text().splitlines()} == {
+        os.getpid()}
+    assert sorted(two.done_keys()) == sorted(serial)
+    assert not two.scratch_dir.exists()
+
+
+def test_progress_off_without_terminal(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The progress bar is requested but stays silent when stderr is not a terminal."""
+    run_sweep(SCENES[:1], tmp_path, progress=True)
+    assert capsys.readouterr().err == ""
+
+
+# Table 1 as printed: impulse (N s) and the amplitudes (N) applied with it
+PRINTED = {"1.27e-01": [2e5, 2e4, 1e4, 2e3], "6.37e-02": [5e5, 1e5, 1e4, 5e3],
+           "1.27e-02": [2e4, 2e3]}
+
+
+@pytest.mark.parametrize("printed", [False, True])
+def test_table1(printed: bool) -> None:
+    """The 10 loads of Table 1: impulses 2 P T / pi as printed to 3 digits."""
+    scenes = table1_scenes(n_beads=8, t_end=5e-6, printed=printed, model="thornton")
+    assert len(scenes) == 10 and len({scene_key(s) for s in scenes}) == 10
+    table: dict[str, list[float]] = {}
+    for s in scenes:
+        table.setdefault(f"{s.total_impulse:.2e}", []).append(s.amplitude)
+        assert (s.n_beads, s.t_end, s.model) == (8, 5e-6, "thornton")
+        # ChainScene accepted P with the impulse; T = pi I / (2 P) makes them agree to
+        # rounding (relative 1e-15, ~5 ulp)
+        assert s.total_impulse == pytest.approx(s.impulse, rel=1e-15)
+    assert table == PRINTED
+    durations = [s.T for s in scenes]
+    if not printed:
+        # the round durations of the text (P = 20 kN, T = 10 us; 2 kN, 10 us), to rounding
+        round_t = [1e-6, 10e-6, 20e-6, 100e-6, 0.2e-6, 1e-6, 10e-6, 20e-6, 1e-6, 10e-6]
+        assert durations == pytest.approx(round_t, rel=1e-15)
+    else:
+        assert scenes[1].impulse == 0.127
+        # 0.127 is 0.25 % below 0.4/pi, so T is too
+        assert scenes[1].T == pytest.approx(10e-6 * 0.127 * math.pi / 0.4, rel=1e-15)
+    with pytest.raises(ValueError, match="cannot override"):
+        table1_scenes(T=1e-5)
+
+
+@pytest.mark.parametrize(
+    ("scenes", "error", "message"),
+    [
+        ([TINY, SCENES[1], TINY.with_(P=20000)], ValueError, r"duplicate scenes.*0 and 2"),
+        ([TINY, TINY.to_dict()], TypeError, "scene 1 is a dict, not a ChainScene"),
+        ([TINY, TINY.with_(sample_every=0)], ValueError, "scene 1 has sample_every = 0"),
+    ],
+)
+def test_bad_sweep(tmp_path: Path, scenes: list[object], error: type[Exception],
+                   message: str) -> None:
+    """Bad input raises before any run: the sweep directory is not even created."""
+    with pytest.raises(error, match=message):
+        run_sweep(scenes, tmp_path / "sweep", progress=False)  # type: ignore[arg-type]
+    assert not (tmp_path / "sweep").exists()
+
+
+def test_bad_workers(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="workers must be an integer >= 1"):
+        run_sweep([TINY], tmp_path / "sweep", workers=0)
+    assert not (tmp_path / "sweep").exists()
+
+
+def test_one_sweep_per_directory(tmp_path: Path) -> None:
+    """A second sweep in a directory that one is using is refused."""
+    sweep = Sweep(tmp_path)
+    with sweep._locked(), pytest.raises(RuntimeError, match="another sweep is running"):
+        run_sweep([TINY], tmp_path, progress=False)
+    assert sweep.done_keys() == set()
