@@ -75,6 +75,7 @@ double gw_loading_work(const gw_law *p, double rstar, double alpha_a, double alp
 void gw_dissipation(const gw_law *p, double rstar, int n, const double *alpha_max, double *out)
 {
   const ContactLaw law = make(p);
-  for (int k = 0; k < n; k++) out[k] = alpha_max[k] > 0.0 ? law.dissipation(rstar, alpha_max[k]) : 0.0;
+  for (int k = 0; k < n; k++)
+    out[k] = alpha_max[k] > 0.0 ? law.dissipation(rstar, alpha_max[k]) : 0.0;
 }
 }

@@ -32,6 +32,10 @@ static const char *const MODEL_NAMES[] = {"pag", "thornton", "hertz"};
 // consistent mechanical unit systems, where pressure = force / area
 static const char *const UNIT_STYLES[] = {"si", "cgs", "micro", "nano", "lj"};
 
+static constexpr int DEFAULT_MAX_CONTACTS = 12;
+static constexpr double DEFAULT_WARN_OVERLAP = 0.2;
+static constexpr double DEFAULT_MAX_OVERLAP = 1.0;
+
 enum SingleExtra { P_ALPHA = 0, P_ALPHA_MAX, P_FORCE, P_DISSIPATED, P_ALPHA_R, NEXTRA_SINGLE };
 
 /* ---------------------------------------------------------------------- */
@@ -40,7 +44,7 @@ PairGranEP::PairGranEP(LAMMPS *lmp) :
     Pair(lmp), e_mod(nullptr), nu(nullptr), sigma_y(nullptr), estar(nullptr), model(nullptr),
     maxrad(nullptr), laws(nullptr), pag_form(GranWave::PagForm::PRINTED),
     thornton_pressure(GranWave::ThorntonPressure::P_Y), max_contacts(12), warn_overlap(0.2),
-    max_overlap(1.0), history(nullptr), warned_overlap(0), warned_mixing(0)
+    max_overlap(1.0), history(nullptr), created_history(0), warned_overlap(0), warned_mixing(0)
 {
   single_enable = 1;
   no_virial_fdotr_compute = 1;
@@ -62,7 +66,8 @@ PairGranEP::~PairGranEP()
   if (copymode) return;
   delete[] svector;
   delete[] pvector;
-  if (history && modify && modify->get_fix_by_id(HISTORY_ID)) modify->delete_fix(HISTORY_ID);
+  if (created_history && modify && modify->get_fix_by_id(HISTORY_ID))
+    modify->delete_fix(HISTORY_ID);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -224,6 +229,7 @@ Branch PairGranEP::record_branch(const double *rec)
 
 double PairGranEP::record_dissipation(const double *rec)
 {
+  if (rec[Slot::ALPHA_R] <= 0.0) return 0.0;    // never yielded: Hertz, reversible
   const Branch b = record_branch(rec);
   return rec[Slot::WORK] - ContactLaw::branch_energy(b, b.alpha_max);
 }
@@ -258,8 +264,9 @@ void PairGranEP::check_overlap(double alpha, double rstar, int i, int j)
     warned_overlap = 1;
     error->warning(FLERR,
                    "Pair gran/ep: overlap alpha/R* = {:.4g} between atoms {} and {} is beyond "
-                   "{:.4g}, the range the PAG law was fitted on; forces there are "
-                   "extrapolated (warned once per process)",
+                   "warn_overlap {:.4g}: the PAG law was fitted on smaller overlaps and "
+                   "every model here assumes small strains; forces are extrapolated "
+                   "(warned once per process)",
                    ratio, atom->tag[i], atom->tag[j], warn_overlap);
   }
 }
@@ -296,6 +303,13 @@ void PairGranEP::allocate()
 
 void PairGranEP::settings(int narg, char **arg)
 {
+  // a repeated pair_style command re-specifies every setting: start from the defaults
+  pag_form = GranWave::PagForm::PRINTED;
+  thornton_pressure = GranWave::ThorntonPressure::P_Y;
+  max_contacts = DEFAULT_MAX_CONTACTS;
+  warn_overlap = DEFAULT_WARN_OVERLAP;
+  max_overlap = DEFAULT_MAX_OVERLAP;
+
   for (int iarg = 0; iarg < narg; iarg += 2) {
     const std::string key = arg[iarg];
     if (iarg + 1 >= narg)
@@ -377,10 +391,10 @@ void PairGranEP::coeff(int narg, char **arg)
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
     for (int j = MAX(jlo, i); j <= jhi; j++) {
-      model[i][j] = m;
-      e_mod[i][j] = e;
-      nu[i][j] = poisson;
-      sigma_y[i][j] = sy;
+      model[i][j] = model[j][i] = m;
+      e_mod[i][j] = e_mod[j][i] = e;
+      nu[i][j] = nu[j][i] = poisson;
+      sigma_y[i][j] = sigma_y[j][i] = sy;
       setflag[i][j] = 1;
       count++;
     }
@@ -424,14 +438,30 @@ void PairGranEP::init_style()
   }
   MPI_Allreduce(local.data(), maxrad, ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
 
-  if (needs_history() && !history) {
+  // the history fix is looked up afresh at every init: the user may have deleted it
+  history = nullptr;
+  if (needs_history()) {
     Fix *fix = modify->get_fix_by_id(HISTORY_ID);
-    if (!fix)
+    if (!fix) {
+      if (created_history)
+        error->all(FLERR,
+                   "Pair gran/ep: the contact history (fix {}) was deleted, so every remembered "
+                   "contact is lost; issue 'pair_style none' and define gran/ep again to start "
+                   "without history",
+                   HISTORY_ID);
       fix = modify->add_fix(fmt::format("{} all {} {}", HISTORY_ID, HISTORY_ID, max_contacts));
+      created_history = 1;
+    }
     history = dynamic_cast<FixGranEPHistory *>(fix);
-    if (!history || history->capacity() != max_contacts)
-      error->all(FLERR, "Pair gran/ep: fix {} exists with another style or max_contacts",
-                 HISTORY_ID);
+    if (!history)
+      error->all(FLERR,
+                 "Pair gran/ep: fix ID {} is reserved for the contact history but is a fix {}",
+                 HISTORY_ID, fix->style);
+    if (history->capacity() != max_contacts)
+      error->all(FLERR,
+                 "Pair gran/ep: max_contacts is {} but the contact history in use holds {} "
+                 "records per atom; max_contacts cannot change once contacts are remembered",
+                 max_contacts, history->capacity());
   }
 }
 
@@ -524,7 +554,8 @@ double PairGranEP::single(int i, int j, int itype, int jtype, double rsq, double
   svector[P_ALPHA] = alpha;
   svector[P_ALPHA_MAX] = rec[Slot::ALPHA_MAX];
   svector[P_FORCE] = force;
-  svector[P_DISSIPATED] = (rec[Slot::ALPHA_MAX] > 0.0 && !law.elastic()) ? record_dissipation(rec) : 0.0;
+  const bool remembered = rec[Slot::ALPHA_MAX] > 0.0 && !law.elastic();
+  svector[P_DISSIPATED] = remembered ? record_dissipation(rec) : 0.0;
   svector[P_ALPHA_R] = rec[Slot::ALPHA_R];
   fforce = (r > 0.0) ? force / r : 0.0;
   return energy;

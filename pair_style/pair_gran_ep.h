@@ -46,6 +46,7 @@ class PairGranEP : public Pair {
   double warn_overlap, max_overlap;    // thresholds on alpha/R*
 
   FixGranEPHistory *history;    // nullptr when every type pair is hertz
+  int created_history;          // 1 once this pair style has created its history fix
   int warned_overlap, warned_mixing;
 
   void allocate();

@@ -449,7 +449,7 @@ def test_overlap_beyond_warn_overlap_warns_once(lammps_factory: Factory, tmp_pat
     # ... and the first run was too: its warning comes before the second run
     text = log.read_text()
     assert text.index(found[0]) < text.rindex("\nrun 20000")
-    assert re.search(r"between atoms (1 and 2|2 and 1) is beyond 0\.002", found[0])
+    assert re.search(r"between atoms (1 and 2|2 and 1) is beyond warn_overlap 0\.002", found[0])
     x = np.array(lmp.numpy.extract_atom("x")[:2], copy=True)
     v = np.array(lmp.numpy.extract_atom("v")[:2], copy=True)
     assert np.all(np.isfinite(x)) and np.all(np.isfinite(v))
