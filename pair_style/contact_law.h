@@ -164,10 +164,20 @@ class ContactLaw {
 
   static double branch_energy(const Branch &b, double alpha)
   {
+    return branch_energy(b, alpha, branch_force(b, alpha));
+  }
+
+  // the same, given the branch force at alpha: E = F (alpha - alpha_r) / (n + 1), no pow()
+  static double branch_energy(const Branch &b, double alpha, double force)
+  {
     if (alpha <= b.alpha_r) return 0.0;
-    const double span = b.alpha_max - b.alpha_r;
-    const double s = (alpha - b.alpha_r) / span;
-    return b.f_max * span / (b.n + 1.0) * power(s, b.n + 1.0);
+    return force * (alpha - b.alpha_r) / (b.n + 1.0);
+  }
+
+  // energy the branch gives back from alpha_max: f_max (alpha_max - alpha_r) / (n + 1)
+  static double branch_capacity(const Branch &b)
+  {
+    return b.f_max * (b.alpha_max - b.alpha_r) / (b.n + 1.0);
   }
 
   /* --------------------------------------------------------------------
@@ -213,14 +223,13 @@ class ContactLaw {
   double dissipation(double rstar, double alpha_max) const
   {
     const Branch b = branch(rstar, alpha_max);
-    return loading_work(rstar, 0.0, alpha_max) - branch_energy(b, alpha_max);
+    return loading_work(rstar, 0.0, alpha_max) - branch_capacity(b);
   }
 
-  // x^y for x in [0, 1]; exact for the Hertz exponents that recur
+  // x^y for x in [0, 1]; sqrt for the Hertz exponent that recurs
   static double power(double x, double y)
   {
     if (y == 1.5) return x * std::sqrt(x);
-    if (y == 2.5) return x * x * std::sqrt(x);
     return std::pow(x, y);
   }
 

@@ -44,7 +44,8 @@ PairGranEP::PairGranEP(LAMMPS *lmp) :
     Pair(lmp), e_mod(nullptr), nu(nullptr), sigma_y(nullptr), estar(nullptr), model(nullptr),
     maxrad(nullptr), laws(nullptr), pag_form(GranWave::PagForm::PRINTED),
     thornton_pressure(GranWave::ThorntonPressure::P_Y), max_contacts(12), warn_overlap(0.2),
-    max_overlap(1.0), history(nullptr), created_history(0), warned_overlap(0), warned_mixing(0)
+    max_overlap(1.0), history(nullptr), created_history(0), warned_overlap(0), warned_mixing(0),
+    worst_overlap{0.0, 0, 0}
 {
   single_enable = 1;
   no_virial_fdotr_compute = 1;
@@ -178,7 +179,30 @@ void PairGranEP::compute(int eflag, int vflag)
     }
   }
 
+  if (update->setupflag) report_setup_overlap();
   if (eflag_global) pvector[0] = dissipated_here();
+}
+
+/* ----------------------------------------------------------------------
+   overlaps beyond max_overlap found in setup: one error on all ranks
+------------------------------------------------------------------------- */
+
+void PairGranEP::report_setup_overlap()
+{
+  struct {
+    double ratio;
+    int rank;
+  } mine = {worst_overlap.ratio, comm->me}, worst = {0.0, 0};
+  tagint pair[2] = {worst_overlap.atom1, worst_overlap.atom2};
+  worst_overlap = {0.0, 0, 0};    // the next setup starts afresh
+  MPI_Allreduce(&mine, &worst, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+  if (worst.ratio <= max_overlap) return;
+  MPI_Bcast(pair, 2, MPI_LMP_TAGINT, worst.rank, world);
+  error->all(FLERR,
+             "Pair gran/ep: overlap alpha/R* = {:.4g} between atoms {} and {} exceeds "
+             "max_overlap {:.4g}; the contact law means nothing there (beads placed inside "
+             "each other?)",
+             worst.ratio, pair[0], pair[1], max_overlap);
 }
 
 /* ----------------------------------------------------------------------
@@ -204,7 +228,7 @@ bool PairGranEP::advance(const ContactLaw &law, double rstar, double alpha, doub
     b = record_branch(rec);
     force = ContactLaw::branch_force(b, alpha);
   }
-  if (energy) *energy = ContactLaw::branch_energy(b, alpha);
+  if (energy) *energy = ContactLaw::branch_energy(b, alpha, force);
   return changed;
 }
 
@@ -231,7 +255,7 @@ double PairGranEP::record_dissipation(const double *rec)
 {
   if (rec[Slot::ALPHA_R] <= 0.0) return 0.0;    // never yielded: Hertz, reversible
   const Branch b = record_branch(rec);
-  return rec[Slot::WORK] - ContactLaw::branch_energy(b, b.alpha_max);
+  return rec[Slot::WORK] - ContactLaw::branch_capacity(b);
 }
 
 /* ----------------------------------------------------------------------
@@ -254,6 +278,11 @@ double PairGranEP::dissipated_here() const
 void PairGranEP::check_overlap(double alpha, double rstar, int i, int j)
 {
   const double ratio = alpha / rstar;
+  if (ratio > max_overlap && update->setupflag) {
+    // in setup, report collectively after the loop (error->all, output never lost)
+    if (ratio > worst_overlap.ratio) worst_overlap = {ratio, atom->tag[i], atom->tag[j]};
+    return;
+  }
   if (ratio > max_overlap)
     error->one(FLERR,
                "Pair gran/ep: overlap alpha/R* = {:.4g} between atoms {} and {} exceeds "

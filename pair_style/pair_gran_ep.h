@@ -48,6 +48,11 @@ class PairGranEP : public Pair {
   FixGranEPHistory *history;    // nullptr when every type pair is hertz
   int created_history;          // 1 once this pair style has created its history fix
   int warned_overlap, warned_mixing;
+  struct {
+    double ratio;
+    tagint atom1, atom2;
+  } worst_overlap;    // largest overlap beyond max_overlap seen in setup
+
 
   void allocate();
   bool needs_history() const;
@@ -56,6 +61,7 @@ class PairGranEP : public Pair {
   static GranWave::Branch record_branch(const double *record);
   static double record_dissipation(const double *record);
   void check_overlap(double alpha, double rstar, int i, int j);
+  void report_setup_overlap();
   double dissipated_here() const;
 };
 

@@ -212,8 +212,10 @@ def test_records_migrate_with_their_atom(drifting: dict[int, Path]) -> None:
 
 
 def test_overlap_error_on_rank_one(tmp_path: Path) -> None:
-    """Beads placed inside each other on rank 1 stop a 2-rank run with the error naming them
-    (error->one and MPI_Abort), instead of hanging or dying silently."""
+    """Beads placed inside each other on rank 1 stop a 2-rank run with the error naming them,
+    instead of hanging or dying silently. Found in setup, the error is collective (error->all
+    printed by rank 0): an error->one from rank 1 followed by MPI_Abort lost its message in
+    about one run in ten."""
     d = 2.0 * Chain().radius
     script = tmp_path / "overlap.in"
     script.write_text(
@@ -232,7 +234,7 @@ def test_overlap_error_on_rank_one(tmp_path: Path) -> None:
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0
     assert re.search(
-        r"ERROR on proc 1: Pair gran/ep: overlap alpha/R\* = 0\.15 between atoms (2 and 3|3 and 2) "
+        r"ERROR: Pair gran/ep: overlap alpha/R\* = 0\.15 between atoms (2 and 3|3 and 2) "
         r"exceeds max_overlap 0\.1",
         out,
     ), out[-2000:]
