@@ -32,7 +32,8 @@ target_compile_definitions(lammps_headers INTERFACE LAMMPS_SMALLBIG)
 add_library(granwaveplugin MODULE
   pair_style/granwave_plugin.cpp
   pair_style/pair_gran_ep.cpp
-  pair_style/fix_gran_ep_history.cpp)
+  pair_style/fix_gran_ep_history.cpp
+  pair_style/fix_halfsine.cpp)
 set_target_properties(granwaveplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_link_libraries(granwaveplugin PRIVATE lammps_headers)
 target_compile_definitions(granwaveplugin PRIVATE

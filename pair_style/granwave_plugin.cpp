@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_gran_ep_history.h"
+#include "fix_halfsine.h"
 #include "pair_gran_ep.h"
 
 #include "lammps.h"
@@ -38,6 +39,11 @@ static void *create_pair(void *lmp)
   return static_cast<Pair *>(new PairGranEP(static_cast<LAMMPS *>(lmp)));
 }
 
+static void *create_halfsine(void *lmp, int argc, char **argv)
+{
+  return static_cast<Fix *>(new FixHalfSine(static_cast<LAMMPS *>(lmp), argc, argv));
+}
+
 static void *create_history(void *lmp, int argc, char **argv)
 {
   return static_cast<Fix *>(new FixGranEPHistory(static_cast<LAMMPS *>(lmp), argc, argv));
@@ -63,5 +69,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   rec.name = "GRAN_EP_HISTORY";
   rec.info = "per-atom contact history of pair gran/ep (created by the pair style)";
   rec.creator.v2 = &create_history;
+  add(&rec, lmp);
+
+  rec.name = "halfsine";
+  rec.info = "half-sine force pulse on a group, with the work it does";
+  rec.creator.v2 = &create_halfsine;
   add(&rec, lmp);
 }
