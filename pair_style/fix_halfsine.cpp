@@ -15,6 +15,8 @@
 
 using namespace LAMMPS_NS;
 
+static constexpr double MIN_PULSE_STEPS = 20.0;
+
 /* ----------------------------------------------------------------------
    args: ID group halfsine P T [dir x|y|z]
 ------------------------------------------------------------------------- */
@@ -52,6 +54,26 @@ FixHalfSine::FixHalfSine(LAMMPS *lmp, int narg, char **arg) :
 int FixHalfSine::setmask()
 {
   return FixConst::POST_FORCE | FixConst::END_OF_STEP;
+}
+
+/* ----------------------------------------------------------------------
+   warn when the time step cannot resolve the pulse: with n = T/dt steps the
+   impulse actually delivered (the trapezoidal sum of the force) is short by
+   about pi^2/(12 n^2) relative: 2e-3 for 20 steps, 3 % for 5
+------------------------------------------------------------------------- */
+
+void FixHalfSine::init()
+{
+  const double steps = duration / update->dt;
+  if (steps < MIN_PULSE_STEPS && comm->me == 0) {
+    const double x = M_PI / (2.0 * steps);
+    const double shortfall = steps >= 1.0 ? 1.0 - x / std::tan(x) : 1.0;
+    error->warning(FLERR,
+                   "Fix halfsine: the pulse lasts {:.3g} time steps (T = {}, dt = {}); the "
+                   "impulse delivered differs from 2PT/pi by about {:.2g} %. Use at least {} "
+                   "steps per pulse",
+                   steps, duration, update->dt, 100.0 * shortfall, MIN_PULSE_STEPS);
+  }
 }
 
 /* ----------------------------------------------------------------------

@@ -16,6 +16,7 @@ class FixHalfSine : public Fix {
  public:
   FixHalfSine(class LAMMPS *, int, char **);
   int setmask() override;
+  void init() override;
   void setup(int) override;
   void post_force(int) override;
   void end_of_step() override;

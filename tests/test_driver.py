@@ -87,3 +87,9 @@ def test_driver_matches_lmp(tmp_path: Path) -> None:
     # it moves at a few hundred m/s to ~1.3 km/s (brass, 20 kN): finite and positive
     v = result.leading_velocity()[:5]
     assert np.all((v > 100.0) & (v < 3000.0))
+
+
+def test_unresolved_pulse_warns() -> None:
+    """A time step that leaves fewer than 20 steps per pulse is flagged when the scene is made."""
+    with pytest.warns(UserWarning, match="resolves the pulse T = 1e-05 s with only 10 steps"):
+        ChainScene(T=10e-6, dt=1e-6)

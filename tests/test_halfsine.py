@@ -101,3 +101,18 @@ def test_bad_arguments(lammps_factory: Callable[..., Any], args: str, message: s
     lmp.commands_string(free_bead(steps=0).split("fix pulse")[0])
     with pytest.raises(Exception, match=message):
         lmp.command(f"fix pulse all halfsine {args}")
+
+
+def test_short_pulse_warns(tmp_path: Path) -> None:
+    """A pulse of fewer than 20 steps gets one warning that quantifies the impulse error."""
+    script = tmp_path / "short.in"
+    script.write_text(free_bead(steps=10).replace(f"timestep {DT}", f"timestep {T / 10}"))
+    proc = run_lmp(script, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-1500:]
+    warnings = [line for line in proc.stdout.splitlines() if "WARNING: Fix halfsine" in line]
+    assert len(warnings) == 1
+    # 10 steps: 1 - x cot x with x = pi/20 is 0.82 %
+    assert "lasts 10 time steps" in warnings[0] and "0.82 %" in warnings[0]
+    ok = tmp_path / "ok.in"
+    ok.write_text(free_bead(steps=10))
+    assert "WARNING: Fix halfsine" not in run_lmp(ok, cwd=tmp_path).stdout

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 MODELS = ("pag", "thornton", "hertz")
 PAG_FORMS = ("printed", "continuous")
 PROFILES = ("uniform", "alternating", "tapered")
+
+# fewest time steps per pulse before a warning (as fix halfsine's)
+MIN_PULSE_STEPS = 20.0
 
 # relative mismatch tolerated between a given impulse and 2 P T / pi
 _LOAD_RTOL = 1e-9
@@ -126,6 +130,13 @@ class ChainScene:
             raise ValueError(f"time step dt must be > 0, got {self.dt}")
         if not self.t_end > self.dt:
             raise ValueError(f"t_end must exceed dt, got t_end = {self.t_end}, dt = {self.dt}")
+        if self.T / self.dt < MIN_PULSE_STEPS:
+            warnings.warn(
+                f"the time step dt = {self.dt} s resolves the pulse T = {self.T} s with only "
+                f"{self.T / self.dt:.3g} steps (fewer than {MIN_PULSE_STEPS:.0f}): the impulse "
+                "delivered will be off by about pi^2/(12 n^2); use a smaller dt",
+                stacklevel=3,
+            )
         for name in ("sample_every", "thermo_every"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < (0 if name == "sample_every" else 1):
