@@ -752,6 +752,13 @@ def to_si(d: tuple[float, float, float], force_y: float, alpha_y: float,
     return d0 * force_y * alpha_y, d1 * alpha_y, d2 * alpha_y / force_y
 
 
+def from_si(d: tuple[float, float, float], force_y: float, alpha_y: float,
+            ) -> tuple[float, float, float]:
+    """SI Eq. 27 coefficients (J, J/N, J/N^2) to normalised ones (inverse of :func:`to_si`)."""
+    d0, d1, d2 = d
+    return d0 / (force_y * alpha_y), d1 / alpha_y, d2 * force_y / alpha_y
+
+
 @dataclass(frozen=True)
 class TotalDissipation:
     """Cumulative dissipation along one chain and its predictions (J).

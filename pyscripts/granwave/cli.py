@@ -1,0 +1,315 @@
+"""The ``granwave`` command: run chains and sweeps, reproduce the paper, plot stored runs.
+
+Examples
+--------
+::
+
+    granwave chain --P 20e3 --T 10e-6 --beads 100 --out out/chain     # one chain, summary.json
+    granwave sweep --dir out/sweep --beads 450 --t-end 8e-3            # the paper's Table 1
+    granwave sweep --dir out/sweep --list                              # what is stored
+    granwave reproduce --out out/reproduce                             # laws.json, report.md
+    granwave reproduce --quick --out /tmp/quick                        # small version, seconds
+    granwave plot out/sweep --out out/plots                            # figures of stored runs
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from granwave import __version__
+
+_DESCRIPTION = """\
+Stress waves in elasto-plastic bead chains (LAMMPS pair style gran/ep) and the reproduction of
+Pal, Awasthi & Geubelle, Granular Matter 15 (2013) 747, Sect. 3."""
+
+_EPILOG = """\
+examples:
+  granwave chain --P 20e3 --T 10e-6 --beads 100 --out out/chain   one chain, OUT/summary.json
+  granwave sweep --dir out/sweep --beads 450 --t-end 8e-3          the paper's Table 1 loads
+  granwave sweep --dir out/sweep --list                            what a sweep holds
+  granwave reproduce --out out/reproduce                           laws.json, report.md, figures
+  granwave reproduce --quick --out /tmp/quick                      the same, small, in seconds
+  granwave plot out/sweep --out out/plots                          figures of stored runs
+
+Every command has its own --help. Units are SI (N, s, m). Chains are of the paper's brass beads
+(R = 4.7625 mm, E = 115 GPa, nu = 0.3, sigma_y = 550 MPa, rho = 8500 kg/m^3), just touching,
+hit on bead 1 by the half-sine force P sin(pi t / T) of impulse I = 2 P T / pi."""
+
+
+class _Formatter(argparse.HelpFormatter):
+    """Wrapped text; defaults shown where they mean something."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if (action.default not in (None, False, argparse.SUPPRESS) and "%(default)" not in text
+                and action.option_strings):
+            text += " (default: %(default)s)"
+        return text
+
+
+class UsageError(Exception):
+    """Bad input found after parsing (exit status 2, like argparse's own errors)."""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text}")
+    return value
+
+
+def _contacts(text: str) -> list[int]:
+    try:
+        values = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated contact numbers, e.g. 5,20; got {text!r}") from None
+    if not values or min(values) < 1:
+        raise argparse.ArgumentTypeError(f"contact numbers start at 1, got {text!r}")
+    return values
+
+
+def _add_scene_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--beads", type=_positive_int, default=100, help="beads in the chain")
+    p.add_argument("--model", choices=("pag", "thornton", "hertz"), default="pag",
+                   help="contact law")
+    p.add_argument("--pag-form", choices=("printed", "continuous"), default="printed",
+                   help="PAG law as printed in the paper, or with its defects removed")
+    p.add_argument("--dt", type=_positive_float, default=5e-9, help="time step (s)")
+    p.add_argument("--sample-every", type=_positive_int, default=200,
+                   help="steps between per-contact force samples")
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="granwave", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=_DESCRIPTION, epilog=_EPILOG)
+    ap.add_argument("--version", action="version", version=f"granwave {__version__}")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = sub.add_parser("chain", formatter_class=_Formatter, help="run one chain",
+                       description="Run one chain hit by a half-sine pulse and write "
+                                   "OUT/summary.json (peak force, dissipation and leading-wave "
+                                   "arrival per contact, energy balance) and, with --figures, "
+                                   "force history, x-t map and peak-force figures.")
+    _add_scene_options(p)
+    load = p.add_mutually_exclusive_group()
+    load.add_argument("--P", type=_positive_float, default=None,
+                      help="pulse amplitude (N); default 20e3 unless --impulse is given")
+    load.add_argument("--impulse", type=_positive_float, default=None,
+                      help="pulse impulse 2 P T / pi (N s), instead of --P")
+    p.add_argument("--T", type=_positive_float, default=10e-6, help="pulse duration (s)")
+    p.add_argument("--t-end", type=_positive_float, default=400e-6, help="simulated time (s)")
+    p.add_argument("--out", type=Path, default=Path("out/chain"), help="output directory")
+    p.add_argument("--figures", action="store_true", help="also write figures")
+    p.add_argument("--contacts", type=_contacts, default="5,10,20",
+                   help="contacts (1-based) of the force-history figure")
+
+    p = sub.add_parser("sweep", formatter_class=_Formatter,
+                       help="run the paper's Table 1 loads (resumable)",
+                       description="Run the ten loads of the paper's Table 1 (impulses 0.127, "
+                                   "0.0637 and 0.0127 N s with 2 to 4 amplitudes each) on one "
+                                   "chain, storing every finished run in DIR/runs/<key>.npz. "
+                                   "Runs already stored are skipped, so an interrupted sweep "
+                                   "is resumed by running the same command again.")
+    p.add_argument("--dir", type=Path, required=True, help="sweep directory")
+    _add_scene_options(p)
+    p.add_argument("--t-end", type=_positive_float, default=200e-6, help="simulated time (s)")
+    p.add_argument("--printed-impulses", action="store_true",
+                   help="use the impulses as printed (0.127, ...) rather than 0.4/pi, ...")
+    p.add_argument("--workers", type=_positive_int, default=1,
+                   help="LAMMPS processes at once")
+    p.add_argument("--list", action="store_true",
+                   help="only list the runs stored in DIR (key, impulse, amplitude, wall time)")
+
+    p = sub.add_parser("reproduce", formatter_class=_Formatter,
+                       help="reproduce the paper's Sect. 3: laws.json, report.md, figures",
+                       description="Run (or reuse from the sweep directory) the Table 1 chains "
+                                   "and an elastic chain, fit the paper's laws (Eqs. 25-32, "
+                                   "velocity scaling) and write OUT/laws.json, OUT/report.md "
+                                   "(every constant beside the paper's value) and "
+                                   "OUT/figures/*.png (Figs. 2, 7, 11-16). The full version "
+                                   "runs 11 chains of 450 beads for 8 ms (a few minutes on two "
+                                   "cores); --quick runs 5 small chains in seconds.")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--quick", action="store_true", help="small version (for tests)")
+    p.add_argument("--sweep", type=Path, default=None,
+                   help="directory where runs are stored and reused (default OUT/sweep)")
+    p.add_argument("--workers", type=_positive_int, default=2, help="LAMMPS processes at once")
+    p.add_argument("--dpi", type=_positive_int, default=100, help="resolution of the figures")
+
+    p = sub.add_parser("plot", formatter_class=_Formatter, help="figures of stored runs",
+                       description="Figures of runs stored in a sweep directory: force "
+                                   "histories, x-t force maps and peak force along the chain.")
+    p.add_argument("sweep_dir", type=Path, help="sweep directory (from granwave sweep)")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--key", action="append", default=None,
+                   help="run key to plot (repeatable; default: every stored run)")
+    p.add_argument("--contacts", type=_contacts, default="5,20",
+                   help="contacts (1-based) of the force-history figure")
+    p.add_argument("--t-max", type=_positive_float, default=1e-3,
+                   help="latest time shown in force histories and maps (s)")
+    return ap
+
+
+def _chain(args: argparse.Namespace) -> int:
+    from granwave.driver import run_scene
+    from granwave.scene import ChainScene
+
+    load = {"impulse": args.impulse, "P": None} if args.impulse else {"P": args.P or 20e3}
+    try:
+        scene = ChainScene(n_beads=args.beads, model=args.model, pag_form=args.pag_form,
+                           dt=args.dt, t_end=args.t_end, sample_every=args.sample_every,
+                           thermo_every=max(1, round(args.t_end / args.dt / 200)), T=args.T,
+                           **load)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    start = time.perf_counter()
+    result = run_scene(scene, args.out / "lammps")
+    wall = time.perf_counter() - start
+    summary = {
+        "scene": scene.to_dict(),
+        "wall_time_s": wall,
+        "peak_force_N": result.peak_forces().tolist(),
+        "dissipated_J": result.dissipated.tolist(),
+        "arrival_time_s": [None if t != t else t for t in result.arrival_times().tolist()],
+        "contacts_reached": int(result.reached().sum()),
+        "work_J": result.thermo["v_work"][-1],
+        "total_dissipated_J": result.thermo["v_dissipated"][-1],
+        "energy_closure_error_over_work": result.energy_closure(),
+    }
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
+    print(f"granwave chain: {scene.n_beads} beads, {scene.steps} steps in {wall:.1f} s; the wave "
+          f"reached {summary['contacts_reached']} contacts; work {summary['work_J']:.4g} J, "
+          f"dissipated {summary['total_dissipated_J']:.4g} J")
+    print(f"  wrote {args.out / 'summary.json'}")
+    if args.figures:
+        from granwave import figures
+
+        runs = {f"{scene.model}": result}
+        contacts = [c for c in args.contacts if c < scene.n_beads]
+        for f in (figures.force_history(runs, contacts, args.out / "force_history.png"),
+                  figures.force_map(runs, args.out / "force_map.png"),
+                  figures.peak_decay(runs, args.out / "peak_force.png")):
+            print(f"  wrote {f}")
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from granwave.sweep import Sweep, run_sweep, table1_scenes
+
+    if args.list:
+        sweep = Sweep(args.dir)
+        if not sweep.runs_dir.is_dir():
+            raise UsageError(f"no sweep in {args.dir} (no runs/ directory)")
+        keys = sorted(sweep.done_keys())
+        print(f"{len(keys)} runs stored in {args.dir}")
+        for key in keys:
+            meta = sweep.metadata(key)
+            s = meta["scene"]
+            p = s["P"] if s["P"] is not None else s["impulse"] * 3.141592653589793 / (2 * s["T"])
+            print(f"  {key}  {s['model']:8s} N={s['n_beads']:<5d} P={p:<10.4g} T={s['T']:<9.3g}"
+                  f" t_end={s['t_end']:<8.3g} {meta['wall_time']:7.1f} s")
+        return 0
+    try:
+        scenes = table1_scenes(n_beads=args.beads, t_end=args.t_end,
+                               printed=args.printed_impulses, model=args.model,
+                               pag_form=args.pag_form, dt=args.dt,
+                               sample_every=args.sample_every,
+                               thermo_every=max(1, round(args.t_end / args.dt / 500)))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    start = time.perf_counter()
+    keys = run_sweep(scenes, args.dir, workers=args.workers)
+    print(f"granwave sweep: {len(keys)} runs stored in {args.dir} "
+          f"({time.perf_counter() - start:.0f} s)")
+    for key, scene in zip(keys, scenes, strict=True):
+        print(f"  {key}  I={scene.total_impulse:.4g} N s  P={scene.amplitude:.4g} N  "
+              f"T={scene.T:.3g} s")
+    return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from granwave import figures
+    from granwave.reproduce import reproduce
+
+    figures.DPI = args.dpi
+    laws = reproduce(args.out, quick=args.quick, sweep_dir=args.sweep, workers=args.workers)
+    print("constant                    measured      paper")
+    for key in ("a", "b", "C", "transition_contact", "catch_up_contact", "velocity_exponent",
+                "velocity_impulse_exponent", "d0", "d1", "d2"):
+        e = laws[key]
+        value = "-" if e["value"] is None else f"{e['value']:.4g}"
+        print(f"  {key:26s}{value:>12s}{e['paper']:>12.4g}  {e['units']}")
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from granwave import figures
+    from granwave.reproduce import crop
+    from granwave.sweep import Sweep
+
+    sweep = Sweep(args.sweep_dir)
+    stored = sweep.done_keys()
+    if not stored:
+        raise UsageError(f"no stored runs in {args.sweep_dir}")
+    keys = args.key or sorted(stored)
+    missing = [k for k in keys if k not in stored]
+    if missing:
+        raise UsageError(f"no run {', '.join(missing)} in {args.sweep_dir} "
+                         "(granwave sweep --dir DIR --list shows the keys)")
+    runs = {}
+    for key in keys:
+        r = sweep.load(key)
+        name = f"{r.scene.model}, P={r.scene.amplitude:.3g} N, T={r.scene.T:.3g} s"
+        runs[name] = crop(r, args.t_max, r.forces.shape[1])
+    n = min(r.forces.shape[1] for r in runs.values())
+    contacts = [c for c in args.contacts if c <= n]
+    if not contacts:
+        raise UsageError(f"--contacts {args.contacts}: the runs have only {n} contacts")
+    written = [figures.force_history(runs, contacts, args.out / "force_history.png"),
+               figures.peak_decay(runs, args.out / "peak_force.png"),
+               figures.peak_decay(runs, args.out / "peak_force_loglog.png", loglog=True)]
+    if len(runs) <= 4:
+        written.append(figures.force_map(runs, args.out / "force_map.png"))
+    for f in written:
+        print(f"wrote {f}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``granwave`` console script; returns the exit status."""
+    ap = _parser()
+    args = ap.parse_args(argv)
+    commands = {"chain": _chain, "sweep": _sweep, "reproduce": _reproduce, "plot": _plot}
+    try:
+        return commands[args.command](args)
+    except UsageError as exc:
+        ap.exit(2, f"granwave {args.command}: error: {exc}\n")
+    except (RuntimeError, ValueError, OSError) as exc:
+        print(f"granwave {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
