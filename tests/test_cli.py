@@ -1,0 +1,130 @@
+"""The ``granwave`` console script: help texts, a quick reproduction end to end, bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import BIN
+
+GRANWAVE = str(BIN / "granwave")
+COMMANDS = ("chain", "sweep", "reproduce", "plot")
+# the constants the issue requires in laws.json, each with at least these fields
+CONSTANTS = ("a", "b", "C", "transition_contact", "velocity_exponent",
+             "velocity_impulse_exponent", "d0", "d1", "d2")
+FIELDS = ("value", "paper", "fit_range", "units")
+FIGURES = ("fig02_law_curves", "fig07_residual_overlap", "fig11_force_history",
+           "fig12_force_map", "fig13_peak_decay", "fig13_peak_decay_loglog",
+           "fig14_amplitude_collapse", "fig15_velocity", "fig16_total_dissipation",
+           "eq27_dissipation")
+
+
+def granwave(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """Run the installed console script."""
+    return subprocess.run([GRANWAVE, *args], capture_output=True, text=True, timeout=timeout,
+                          check=False)
+
+
+def test_help_lists_every_command() -> None:
+    """``granwave --help`` names the subcommands and shows examples."""
+    out = granwave("--help")
+    assert out.returncode == 0, out.stderr
+    for command in COMMANDS:
+        assert command in out.stdout
+    assert "examples:" in out.stdout and "granwave reproduce --out" in out.stdout
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_subcommand_help(command: str) -> None:
+    """Every subcommand has a --help that says what it writes and takes."""
+    out = granwave(command, "--help")
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith(f"usage: granwave {command}")
+    expected = {"chain": "summary.json", "sweep": "Table 1", "reproduce": "laws.json",
+                "plot": "sweep directory"}[command]
+    assert expected in out.stdout
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, float]:
+    """``granwave reproduce --quick`` into a fresh directory, with its wall time."""
+    out = tmp_path_factory.mktemp("quick")
+    start = time.perf_counter()
+    run = granwave("reproduce", "--quick", "--out", str(out), timeout=120)
+    wall = time.perf_counter() - start
+    assert run.returncode == 0, run.stderr
+    return out, wall
+
+
+@pytest.mark.slow
+def test_reproduce_quick_writes_laws_report_and_figures(quick: tuple[Path, float]) -> None:
+    """laws.json has every constant with its fields; report.md and the figures exist."""
+    out, wall = quick
+    # the quick version is 5 chains of ~2 s each on one core; 60 s is the issue's budget
+    assert wall < 60
+    laws = json.loads((out / "laws.json").read_text())
+    for key in CONSTANTS:
+        for name in FIELDS:
+            assert name in laws[key], (key, name)
+        assert laws[key]["value"] is not None, key
+        lo, hi = laws[key]["fit_range"]
+        assert lo < hi, key
+    assert laws["d0"]["units"] == "J" and laws["d2"]["units"] == "J/N^2"
+    assert laws["b"]["per_contact"] == pytest.approx(4 * laws["b"]["value"])
+    # the SI d's are the normalised ones in other units: d2 [J/N^2] = d2~ alpha_y / F_y
+    conv = laws["meta"]["conventions"]
+    alpha_y = conv["F_y alpha_y"] / conv["F_y"]
+    assert laws["d2"]["value"] == pytest.approx(
+        laws["d2"]["normalised"]["value"] * alpha_y / conv["F_y"], rel=1e-6)
+    assert isinstance(laws["transition_contact"]["value"], int)
+    report = (out / "report.md").read_text()
+    for key in CONSTANTS:
+        assert f"| {key} |" in report, key
+    assert "332" in report                      # Eqs. 25 and 26 disagree at x~_t = 28
+    for name in FIGURES:
+        png = out / "figures" / f"{name}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+        assert f"figures/{name}.png" in report
+
+
+@pytest.mark.slow
+def test_reproduce_reuses_stored_runs_and_plot_reads_them(quick: tuple[Path, float]) -> None:
+    """A second reproduction runs nothing new; ``sweep --list`` and ``plot`` read the runs."""
+    out, _ = quick
+    again = granwave("reproduce", "--quick", "--out", str(out))
+    assert again.returncode == 0, again.stderr
+    assert "5 runs, 0 to do" in again.stdout
+    listed = granwave("sweep", "--dir", str(out / "sweep"), "--list")
+    assert listed.returncode == 0 and "5 runs stored" in listed.stdout
+    key = listed.stdout.split("\n")[1].split()[0]
+    plots = out / "plots"
+    plotted = granwave("plot", str(out / "sweep"), "--key", key, "--out", str(plots))
+    assert plotted.returncode == 0, plotted.stderr
+    for name in ("force_history", "peak_force", "force_map"):
+        assert (plots / f"{name}.png").is_file()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (("chain", "--beads", "1"), "n_beads must be an integer >= 2"),
+    (("chain", "--T", "-1"), "argument --T: expected a number > 0"),
+    (("chain", "--P", "1e3", "--impulse", "0.1"), "not allowed with argument"),
+    (("chain", "--dt", "1e-3", "--t-end", "1e-4"), "t_end must exceed dt"),
+    (("chain", "--contacts", "0,5"), "contact numbers start at 1"),
+    (("reproduce",), "the following arguments are required: --out"),
+    (("reproduce", "--out", "x", "--workers", "0"), "expected an integer >= 1"),
+    (("sweep", "--dir", "/nonexistent/granwave", "--list"), "no sweep in"),
+    (("plot", "/nonexistent/granwave", "--out", "x"), "no stored runs in"),
+    (("bogus",), "invalid choice: 'bogus'"),
+    ((), "the following arguments are required: COMMAND"),
+])
+def test_bad_input_is_a_clear_error(args: tuple[str, ...], message: str, tmp_path: Path) -> None:
+    """Bad input: exit status 2, a message naming the problem, no traceback."""
+    out = subprocess.run([GRANWAVE, *args], capture_output=True, text=True, timeout=60,
+                         check=False, cwd=tmp_path)
+    assert out.returncode == 2, (out.stdout, out.stderr)
+    assert message in out.stderr
+    assert "Traceback" not in out.stderr
