@@ -75,8 +75,8 @@ def with_trailing(run: ChainResult, merge: int, overtake: int) -> ChainResult:
     Before contact ``merge`` (1-based) it starts 1 us or more after the leading pulse ends
     (the force is exactly zero in between); from ``merge`` on it starts at 90 % of the leading
     pulse, so the two overlap and the force between their peaks stays at 20-40 % of the
-    leading peak (the contact no longer opens). It is half as strong as the leading pulse before contact
-    ``overtake`` and 1.5 times as strong from there on.
+    leading peak (the contact no longer opens). It is half as strong as the leading pulse
+    before contact ``overtake`` and 1.5 times as strong from there on.
     """
     n = run.forces.shape[1]
     contact = np.arange(1, n + 1)
@@ -157,6 +157,31 @@ def test_decay_law_recovers_a_b_c_and_the_transition(runs: list[an.RunData]) -> 
     assert small.x_tilde[-1] <= limit < small.x_tilde[-1] + 4.0
     with pytest.raises(ValueError, match="usable in every run"):
         an.decay_law(runs, min_f_tilde=1e9)
+
+
+def test_transition_range_and_summary_over_impulses(runs: list[an.RunData]) -> None:
+    """An exact split has a one-contact range; noisy data widen it; impulses are averaged."""
+    law = an.decay_law(runs[:2])
+    assert law.transition_range == (8, 8)
+    # multiplicative noise of 30 % rms (fixed seed) blurs where the laws meet: the range
+    # widens, holds the best split, and is exactly the splits within 4 residual variances
+    rng = np.random.default_rng(1)
+    noisy = law.y * np.exp(0.3 * rng.standard_normal(law.y.size))
+    lo, hi = an.transition_range(law.x_tilde, noisy)
+    sse = an.split_sse(law.x_tilde, noisy)
+    best = int(np.nanargmin(sse))
+    assert lo <= best <= hi and hi > lo
+    bound = sse[best] * (1 + 4.0 / (law.y.size - 3))
+    inside = np.nonzero(sse <= bound)[0]
+    assert (inside.min(), inside.max()) == (lo, hi)
+    other = an.decay_law(runs[2:])
+    summary = an.summarise_decay([law, other])
+    assert summary.a.mean == pytest.approx(A, rel=1e-5) and summary.a.sem < 1e-6
+    assert summary.transition_contact.values == (8.0, 8.0)
+    assert summary.law == pytest.approx((A, B, C, XT), rel=1e-5)
+    s = an.spread([1.0, 2.0, 6.0])
+    assert (s.mean, s.low, s.high) == (3.0, 1.0, 6.0)
+    assert s.sem == pytest.approx(math.sqrt(7.0 / 3.0))      # std (ddof 1) sqrt(7) / sqrt(3)
 
 
 def test_collapse_measures_the_spread_between_amplitudes() -> None:
@@ -246,7 +271,7 @@ def test_total_dissipation_of_exact_laws_is_predicted_exactly(runs: list[an.RunD
     d = an.dissipation_law(runs)
     fitted = (d.normalised["d0"], d.normalised["d1"], d.normalised["d2"])
     for run in (runs[0], runs[2]):
-        total = an.total_dissipation(run, law, fitted)
+        total = an.total_dissipation(run, (law.a, law.b, law.C, law.fit.transition_x), fitted)
         assert total.simulated[-1] == pytest.approx(run.dissipated[run.usable].sum())
         # both sums use the same laws; they differ by the fits' errors (~1e-5, see above)
         for name in ("Eq. 27 at measured F_max", "Eqs. 28-29 summed"):

@@ -80,7 +80,9 @@ def test_reproduce_quick_writes_laws_report_and_figures(quick: tuple[Path, float
     alpha_y = conv["F_y alpha_y"] / conv["F_y"]
     assert laws["d2"]["value"] == pytest.approx(
         laws["d2"]["normalised"]["value"] * alpha_y / conv["F_y"], rel=1e-6)
-    assert isinstance(laws["transition_contact"]["value"], int)
+    # the mean over impulses of detected contacts, within their smallest and largest
+    lo, hi = laws["transition_contact"]["spread"]
+    assert 1 <= lo <= laws["transition_contact"]["value"] <= hi
     report = (out / "report.md").read_text()
     for key in CONSTANTS:
         assert f"| {key} |" in report, key

@@ -403,6 +403,9 @@ class DecayLaw:
         Exponential then inverse fit, split at the detected transition.
     min_f_tilde : float
         Contacts with F_max below this many F_y in any run were left out.
+    transition_range : tuple of int
+        First and last contact at which the split fits nearly as well (see
+        :func:`transition_range`).
     """
 
     impulses: tuple[float, ...]
@@ -412,6 +415,7 @@ class DecayLaw:
     y: NDArray[np.float64]
     fit: fits.TwoRegimes
     min_f_tilde: float
+    transition_range: tuple[int, int]
 
     @property
     def transition_contact(self) -> int:
@@ -467,8 +471,105 @@ def decay_law(runs: Sequence[RunData], min_f_tilde: float = 4.0, min_points: int
     logy = np.mean([np.log(r.y[:n][ok]) for r in runs], axis=0)
     x = runs[0].x_tilde[:n][ok]
     fit = fits.fit_two_regimes(x, np.exp(logy), min_points=min_points)
+    contact = runs[0].contact[:n][ok]
+    lo, hi = transition_range(x, np.exp(logy), min_points)
     return DecayLaw(tuple(r.units.impulse for r in runs), tuple(r.scene.amplitude for r in runs),
-                    runs[0].contact[:n][ok], x, np.exp(logy), fit, min_f_tilde)
+                    contact, x, np.exp(logy), fit, min_f_tilde,
+                    (int(contact[lo]), int(contact[hi])))
+
+
+def split_sse(x: NDArray[np.float64], y: NDArray[np.float64], min_points: int = 3,
+              ) -> NDArray[np.float64]:
+    """Total squared log-residual of the two-regime fit split before each point.
+
+    Entry ``k`` is the criterion :func:`granwave.fits.fit_two_regimes` minimises for the split
+    with points ``:k`` exponential and ``k:`` inverse (NaN where a side has fewer than
+    ``min_points`` points).
+    """
+    out = np.full(x.size, np.nan)
+    for k in range(min_points, x.size - min_points + 1):
+        left = fits.fit_exponential(x[:k], y[:k])
+        right = fits.fit_inverse(x[k:], y[k:])
+        out[k] = left.rms_residual**2 * k + right.rms_residual**2 * (x.size - k)
+    return out
+
+
+def transition_range(x: NDArray[np.float64], y: NDArray[np.float64], min_points: int = 3,
+                     level: float = 4.0) -> tuple[int, int]:
+    """Indices of the first and last split nearly as good as the best one.
+
+    A split is nearly as good if its squared log-residual exceeds the best one's by at most
+    ``level`` times the residual variance of the best fit (SSE_min / (n - 3) for its three
+    parameters), i.e. by ~2 standard deviations of one point's log residual for ``level`` 4.
+    The residuals are dominated by the wave-merging bumps of the second regime, so this is a
+    rough measure of how sharply the data fix the transition, not a confidence interval.
+    """
+    sse = split_sse(x, y, min_points)
+    best = np.nanmin(sse)
+    ok = np.nonzero(sse <= best + level * best / max(x.size - 3, 1))[0]
+    return int(ok.min()), int(ok.max())
+
+
+@dataclass(frozen=True)
+class Spread:
+    """One quantity over several groups: mean, its standard error, smallest and largest."""
+
+    mean: float
+    sem: float
+    low: float
+    high: float
+    values: tuple[float, ...]
+
+
+def spread(values: Sequence[float]) -> Spread:
+    """Mean, standard error of the mean (0 for one value), min and max of ``values``."""
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        raise ValueError("no values")
+    sem = float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else 0.0
+    return Spread(float(v.mean()), sem, float(v.min()), float(v.max()), tuple(map(float, v)))
+
+
+@dataclass(frozen=True)
+class DecaySummary:
+    """The constants of Eqs. 25-26 over impulses: each impulse fitted on its own.
+
+    Attributes
+    ----------
+    a, b, C : Spread
+        Over the impulses' fits (b per x/R*).
+    transition_contact, transition_x : Spread
+        Detected first contact of the inverse regime, and its x/R*.
+    exponential_range, inverse_range : tuple of float
+        Smallest and largest x/R* fitted with each law, over all impulses.
+    """
+
+    a: Spread
+    b: Spread
+    C: Spread
+    transition_contact: Spread
+    transition_x: Spread
+    exponential_range: tuple[float, float]
+    inverse_range: tuple[float, float]
+
+    @property
+    def law(self) -> tuple[float, float, float, float]:
+        """(a, b, C, x~_t): the mean constants, for the predictions of Eqs. 28-32."""
+        return self.a.mean, self.b.mean, self.C.mean, self.transition_x.mean
+
+
+def summarise_decay(laws: Sequence[DecayLaw]) -> DecaySummary:
+    """Mean and spread of the constants of per-impulse :class:`DecayLaw` fits."""
+    if not laws:
+        raise ValueError("no decay laws to summarise")
+    ex = [d.fit.exponential.fit_range for d in laws]
+    inv = [d.fit.inverse.fit_range for d in laws]
+    return DecaySummary(spread([d.a for d in laws]), spread([d.b for d in laws]),
+                        spread([d.C for d in laws]),
+                        spread([d.transition_contact for d in laws]),
+                        spread([d.fit.transition_x for d in laws]),
+                        (min(r[0] for r in ex), max(r[1] for r in ex)),
+                        (min(r[0] for r in inv), max(r[1] for r in inv)))
 
 
 def leading_exponential(run: RunData) -> fits.Fit:
@@ -788,16 +889,17 @@ def _eq28_29(x: NDArray[np.float64], a: float, b: float, c: float, xt: float,
     return np.where(x < xt, a * np.exp(-b * x), c / x)
 
 
-def total_dissipation(run: RunData, decay: DecayLaw, d_normalised: tuple[float, float, float],
-                      ) -> TotalDissipation:
+def total_dissipation(run: RunData, decay: tuple[float, float, float, float],
+                      d_normalised: tuple[float, float, float]) -> TotalDissipation:
     """Cumulative dissipation along ``run`` and what Eqs. 27-32 predict for it.
 
     Predictions (J, at each usable contact):
 
     - ``Eq. 27 at measured F_max``: the fitted quadratic summed over the contacts, with each
       contact's own peak force (tests Eq. 27 alone);
-    - ``Eqs. 28-29 summed``: the fitted quadratic of the fitted force laws (a, b, C and the
-      detected x~_t of ``decay``), summed over contacts (the sum in Eq. 30);
+    - ``Eqs. 28-29 summed``: the fitted quadratic of the fitted force laws (``decay`` =
+      (a, b, C, x~_t), e.g. :attr:`DecaySummary.law`), summed over contacts (the sum in
+      Eq. 30);
     - ``Eq. 30 integral``: the integral form of Eq. 30 of the same, i.e. Eq. 32 with its
       first-regime terms corrected (:func:`granwave.scaling.total_dissipation`), from the
       first contact to each contact;
@@ -821,7 +923,7 @@ def total_dissipation(run: RunData, decay: DecayLaw, d_normalised: tuple[float, 
     pred: dict[str, NDArray[np.float64]] = {}
     pred["Eq. 27 at measured F_max"] = np.cumsum(
         scaling.dissipation_quadratic(run.f_tilde[sel], d0, d1, d2)) * e_unit
-    a, b, c, xt = decay.a, decay.b, decay.C, decay.fit.transition_x
+    a, b, c, xt = decay
     scale = u.estar * u.rstar**2 / u.force_y
     f_law = _eq28_29(x, a, b, c, xt) * u.impulse_tilde * scale
     pred["Eqs. 28-29 summed"] = np.cumsum(scaling.dissipation_quadratic(f_law, d0, d1, d2)

@@ -74,6 +74,8 @@ QUICK = Plan(n_beads=60, t_end=1.2e-3, sample_every=400, thermo_every=4000, hert
 
 # the run of Sect. 3.3 used for a, b and the catch-up contact: P = 2 kN, T = 10 us
 _PAPER_RUN = (2e3, 10e-6)
+# F_max/F_y from which Eq. 27 is also fitted alone ("large displacements", Sect. 3.4)
+HIGH_FORCE = 50.0
 
 
 def plan_scenes(plan: Plan) -> tuple[list[ChainScene], ChainScene]:
@@ -131,7 +133,8 @@ class Measured:
 
     runs: list[an.RunData]
     fitted: list[an.RunData]
-    decay: an.DecayLaw
+    decay: an.DecaySummary
+    pooled: an.DecayLaw
     per_impulse: dict[float, an.DecayLaw]
     collapses: dict[float, an.Collapse]
     collapses_all: dict[float, an.Collapse]
@@ -140,6 +143,7 @@ class Measured:
     leading_fit: Fit | None
     velocity: an.VelocityLaw
     dissipation: an.DissipationLaw
+    dissipation_high: an.DissipationLaw
     totals: dict[str, an.TotalDissipation]
 
 
@@ -156,8 +160,9 @@ def measure(runs: Sequence[an.RunData], max_pulse: float = FULL.max_pulse) -> Me
     if len(groups) < 2:
         raise ValueError("the impulse scalings need runs of at least two impulses with pulses "
                          f"of at most {max_pulse} s")
-    decay = an.decay_law(fitted)
+    pooled = an.decay_law(fitted)
     per_impulse = {g[0].units.impulse: an.decay_law(g) for g in groups}
+    decay = an.summarise_decay(list(per_impulse.values()))
     collapses = {g[0].units.impulse: an.collapse(g) for g in groups if len(g) > 1}
     collapses_all = {g[0].units.impulse: an.collapse(g) for g in an.group_by_impulse(runs)
                      if len(g) > 1}
@@ -171,12 +176,16 @@ def measure(runs: Sequence[an.RunData], max_pulse: float = FULL.max_pulse) -> Me
         leading_fit = an.leading_exponential(leading)
     except ValueError:
         leading_fit = None
-    velocity = an.velocity_law(fitted, decay.fit.transition_x)
+    # the second regime of every impulse: beyond the latest detected transition
+    velocity = an.velocity_law(fitted, decay.transition_x.high)
     dissipation = an.dissipation_law(runs)
+    # Sect. 3.4 argues for a quadratic "for large displacements": the same fit at high forces
+    dissipation_high = an.dissipation_law(runs, min_f_tilde=HIGH_FORCE)
     d = (dissipation.normalised["d0"], dissipation.normalised["d1"], dissipation.normalised["d2"])
-    totals = {g[0].label: an.total_dissipation(g[0], decay, d) for g in groups}
-    return Measured(list(runs), fitted, decay, per_impulse, collapses, collapses_all, across,
-                    leading, leading_fit, velocity, dissipation, totals)
+    totals = {g[0].label: an.total_dissipation(g[0], decay.law, d) for g in groups}
+    return Measured(list(runs), fitted, decay, pooled, per_impulse, collapses, collapses_all,
+                    across, leading, leading_fit, velocity, dissipation, dissipation_high,
+                    totals)
 
 
 def laws_dict(m: Measured) -> dict[str, Any]:
@@ -187,11 +196,23 @@ def laws_dict(m: Measured) -> dict[str, Any]:
     """
     p = an.PAPER
     dec = m.decay
-    exp_, inv = dec.fit.exponential, dec.fit.inverse
-    per = {f"{i:.4g}": {"a": d.a, "b": d.b, "C": d.C, "transition_contact": d.transition_contact,
+    per = {f"{i:.4g}": {"a": d.a, "b": d.b, "C": d.C,
+                        "a_stderr": d.fit.exponential.stderr["a"],
+                        "b_stderr": d.fit.exponential.stderr["b"],
+                        "C_stderr": d.fit.inverse.stderr["C"],
+                        "transition_contact": d.transition_contact,
+                        "transition_range": list(d.transition_range),
                         "exponential_range": list(d.fit.exponential.fit_range),
-                        "inverse_range": list(d.fit.inverse.fit_range)}
+                        "inverse_range": list(d.fit.inverse.fit_range),
+                        "amplitudes": list(d.amplitudes)}
            for i, d in m.per_impulse.items()}
+    po = m.pooled
+    pooled = {"a": po.a, "b": po.b, "C": po.C, "transition_contact": po.transition_contact,
+              "transition_range": list(po.transition_range),
+              "exponential_range": list(po.fit.exponential.fit_range),
+              "inverse_range": list(po.fit.inverse.fit_range),
+              "note": "one fit to the geometric mean over every short-pulse run (all impulses), "
+                      "on the contacts usable in all of them"}
     lead = m.leading_fit
     lead_entry = None if lead is None else {
         "run": m.leading.label, "a": lead["a"], "b": lead["b"], "stderr": lead.stderr,
@@ -199,27 +220,41 @@ def laws_dict(m: Measured) -> dict[str, Any]:
         "note": "Eq. 25 fitted to the leading pulse only, up to where it is caught up "
                 "(the paper's method, Sect. 3.3)"}
     checks = an.paper_checks(m.runs[0].units)
+    how = ("mean over the impulses of fits.fit_two_regimes on each impulse's runs (geometric "
+           "mean over its short-pulse amplitudes); stderr = standard error of that mean")
+
+    def sp(x: an.Spread) -> dict[str, Any]:
+        return {"spread": [x.low, x.high]}
+
     out: dict[str, Any] = {}
-    out["a"] = _const(exp_["a"], exp_.stderr["a"], p["a"], exp_.fit_range, "1",
-                      value_at_first_contact=exp_["a"] * math.exp(-exp_["b"] * 4.0),
-                      per_impulse={k: v["a"] for k, v in per.items()},
+    out["a"] = _const(dec.a.mean, dec.a.sem, p["a"], dec.exponential_range, "1", **sp(dec.a),
+                      value_at_first_contact=dec.a.mean * math.exp(-dec.b.mean * 4.0),
+                      per_impulse={k: v["a"] for k, v in per.items()}, pooled_fit=pooled["a"],
                       leading_wave_fit=lead_entry,
                       note="F_max/(E* R*^2 I~) = a exp(-b x/R*), x from the loaded face of "
-                           "bead 1 (contact k at x/R* = 4k); pooled over the short pulses. "
-                           "The paper's a matches the value at the first contact")
-    out["b"] = _const(exp_["b"], exp_.stderr["b"], p["b"], exp_.fit_range, "per x/R*",
-                      per_contact=4.0 * exp_["b"],
-                      per_impulse={k: v["b"] for k, v in per.items()},
+                           "bead 1 (contact k at x/R* = 4k); " + how + ". The paper's a "
+                           "matches the law's value at the first contact")
+    out["b"] = _const(dec.b.mean, dec.b.sem, p["b"], dec.exponential_range, "per x/R*",
+                      **sp(dec.b), per_contact=4.0 * dec.b.mean,
+                      per_impulse={k: v["b"] for k, v in per.items()}, pooled_fit=pooled["b"],
                       note="the paper's 0.256 is close to b per contact spacing (4 x/R*), "
-                           "not per x/R*")
-    out["C"] = _const(inv["C"], inv.stderr["C"], p["C"], inv.fit_range, "1",
-                      per_impulse={k: v["C"] for k, v in per.items()},
-                      per_impulse_range={k: v["inverse_range"] for k, v in per.items()})
+                           "not per x/R*; " + how)
+    out["C"] = _const(dec.C.mean, dec.C.sem, p["C"], dec.inverse_range, "1", **sp(dec.C),
+                      per_impulse={k: v["C"] for k, v in per.items()}, pooled_fit=pooled["C"],
+                      per_impulse_range={k: v["inverse_range"] for k, v in per.items()},
+                      note=how)
     out["transition_contact"] = _const(
-        dec.transition_contact, None, p["transition_contact"], [dec.x_tilde[0], dec.x_tilde[-1]],
-        "contact number (1-based)", x_tilde=dec.fit.transition_x, paper_x_tilde=p["x_t"],
+        dec.transition_contact.mean, dec.transition_contact.sem, p["transition_contact"],
+        [dec.exponential_range[0], dec.inverse_range[1]], "contact number (1-based)",
+        **sp(dec.transition_contact), x_tilde=dec.transition_x.mean, paper_x_tilde=p["x_t"],
         per_impulse={k: v["transition_contact"] for k, v in per.items()},
-        note="detected: the breakpoint of the two-regime fit (fits.fit_two_regimes)")
+        per_impulse_range={k: v["transition_range"] for k, v in per.items()},
+        pooled_fit=pooled["transition_contact"],
+        note="detected: the breakpoint of the two-regime fit (fits.fit_two_regimes) of each "
+             "impulse, averaged as the paper averages its 6th-10th contacts to the 7th; "
+             "per_impulse_range: splits that fit nearly as well (analysis.transition_range)")
+    out["decay_pooled_fit"] = pooled
+    out["decay_per_impulse"] = per
     catch = {r.label: {"merge_contact": r.leading.merge_contact,
                        "overtake_contact": r.leading.overtake_contact} for r in m.runs}
     out["catch_up_contact"] = _const(
@@ -256,6 +291,10 @@ def laws_dict(m: Measured) -> dict[str, Any]:
                         "fit_range": list(dis.normalised.fit_range)},
             law_fit={"value": dis.law[k], "units": norm_units[k],
                      "note": "the quadratic fitted to the law's exact cycle dissipation"},
+            high_force_fit={"value": m.dissipation_high.si[k],
+                            "stderr": m.dissipation_high.si.stderr[k], "units": si_units[k],
+                            "fit_range": list(m.dissipation_high.si.fit_range),
+                            "min_f_tilde": HIGH_FORCE},
             paper_units="printed as dimensionless (Eq. 27); they fit the law only with E in J "
                         "and F_max in N",
             fit_range_units="F_max in N")
@@ -271,11 +310,11 @@ def laws_dict(m: Measured) -> dict[str, Any]:
     }
     out["collapse"] = {
         "amplitudes_short_pulses": {f"{i:.4g}": {"all": c.summary(), "second_regime":
-                                                 c.summary(dec.fit.transition_x)}
+                                                 c.summary(dec.transition_x.high)}
                                     for i, c in m.collapses.items()},
         "amplitudes_all_pulses": {f"{i:.4g}": c.summary() for i, c in m.collapses_all.items()},
         "across_impulses": {"all": m.across.summary(),
-                            "second_regime": m.across.summary(dec.fit.transition_x)},
+                            "second_regime": m.across.summary(dec.transition_x.high)},
         "note": "spread = max/min - 1 of F_max/(E* R*^2 I~) across runs, per contact",
     }
     dev = np.abs(dis.law_deviation)
@@ -303,9 +342,8 @@ def write_figures(m: Measured, pag20: ChainResult | None, hertz: ChainResult | N
         out.append(figures.force_history(pair, [c for c in (5, 20) if c <= n],
                                          d / "fig11_force_history.png"))
         out.append(figures.force_map(pair, d / "fig12_force_map.png"))
-    dec = m.decay
-    laws = {f"fit: a={dec.a:.3g}, b={dec.b:.3g}, C={dec.C:.3g}, x_t={dec.fit.transition_x:.0f}":
-            (dec.a, dec.b, dec.C, dec.fit.transition_x),
+    a, b, c, xt = m.decay.law
+    laws = {f"fit: a={a:.3g}, b={b:.3g}, C={c:.3g}, x_t={xt:.0f}": (a, b, c, xt),
             "paper as printed (b per x/R*)": (an.PAPER["a"], an.PAPER["b"], an.PAPER["C"],
                                               an.PAPER["x_t"]),
             "paper, b per contact": (an.PAPER["a"] * math.exp(an.PAPER["b"]),
@@ -354,8 +392,8 @@ def write_figures(m: Measured, pag20: ChainResult | None, hertz: ChainResult | N
 def _fmt(x: float | None, digits: int = 3) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
-    if isinstance(x, int) or float(x).is_integer() and abs(x) < 1e6:
-        return str(int(x))
+    if isinstance(x, int) or (abs(x - round(x)) <= 1e-9 * max(1.0, abs(x)) and abs(x) < 1e6):
+        return str(round(x))
     return f"{x:.{digits}g}"
 
 
@@ -401,6 +439,11 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
     lines += ["", "Fit ranges: x/R* for a, b, C, the transition and the velocity exponents; "
               "F_max in N for d0, d1, d2 (" + _range(dis["normalised"]["fit_range"])
               + " F_y).", ""]
+    hi = laws["d0"]["high_force_fit"]
+    lines += [f"Fitted to the contacts with F_max >= {HIGH_FORCE:g} F_y only ("
+              f"{_range(hi['fit_range'])} N), Eq. 27 gives " + ", ".join(
+                  f"{k} = {_fmt(laws[k]['high_force_fit']['value'])} {laws[k]['units']}"
+                  for k in ("d0", "d1", "d2")) + " (paper 1.23e-4, -3.63e-7, 1.86e-8).", ""]
     a_e, b_e = laws["a"], laws["b"]
     lines += ["Other readings of the same fits:", "",
               f"- b per contact spacing (4 x/R*): {_fmt(b_e['per_contact'])} "
@@ -419,14 +462,29 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
                      f"a = {_fmt(lf['a'])}, b = {_fmt(lf['b'])} per x/R* "
                      f"({_fmt(4 * lf['b'])} per contact).")
     lines.append("")
+    lines += ["## Peak-force decay per impulse", "",
+              "Each impulse's short-pulse runs pooled (geometric mean), fitted with "
+              "fits.fit_two_regimes; the constants above are the means over impulses, the "
+              "last row one fit to all short-pulse runs together.", "",
+              "| impulse (N s) | a | b (per x/R*) | C | transition (nearly as good) | "
+              "exponential x/R* | inverse x/R* |", "|---|---|---|---|---|---|---|"]
+    rows = [(f"{k}", v) for k, v in laws["decay_per_impulse"].items()]
+    rows.append(("all, pooled", laws["decay_pooled_fit"]))
+    for name, v in rows:
+        lo, hi = v["transition_range"]
+        lines.append(f"| {name} | {_fmt(v['a'])} | {_fmt(v['b'])} | {_fmt(v['C'])} | "
+                     f"{v['transition_contact']} ({lo}-{hi}) | {_range(v['exponential_range'])}"
+                     f" | {_range(v['inverse_range'])} |")
+    lines.append("")
     lines += ["## Detected contacts per run", "",
               "| run | transition (two-regime fit, per impulse) | leading pulse overtaken | "
               "leading pulse caught up (merged) |", "|---|---|---|---|"]
     for r in m.runs:
-        tr = next((d.transition_contact for i, d in m.per_impulse.items()
+        tr = next((f"{d.transition_contact} ({d.transition_range[0]}-{d.transition_range[1]})"
+                   for i, d in m.per_impulse.items()
                    if math.isclose(i, r.units.impulse, rel_tol=1e-6)), None)
         note = "" if r in m.fitted else " (long pulse, not fitted)"
-        lines.append(f"| {r.label}, T = {r.scene.T * 1e6:.3g} us{note} | {_fmt(tr)} | "
+        lines.append(f"| {r.label}, T = {r.scene.T * 1e6:.3g} us{note} | {tr or '-'} | "
                      f"{_fmt(r.leading.overtake_contact)} | {_fmt(r.leading.merge_contact)} |")
     lines += ["", f"Paper: transition at the 6th-10th contact, fixed at the 7th "
               f"(x~_t = {p['x_t']:g}); the first trailing wave merges with the leading wave at "
@@ -454,7 +512,22 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
               f"{_fmt(100 * dv['median_abs_deviation'], 2)} % (median) and "
               f"{_fmt(100 * dv['max_abs_deviation'], 2)} % (worst of {dv['n']} contacts; the "
               "peak force is sampled every few steps).", "",
-              "Total dissipation at the last usable contact, prediction / simulation:", ""]
+              "Eq. 27 at a few peak forces (dissipation per contact, J):", "",
+              "| F_max/F_y | F_max (N) | law, exact | fit (this run) | paper's d's, E in J and "
+              "F in N | paper's d's as printed (normalised) |", "|---|---|---|---|---|---|"]
+    dis = m.dissipation
+    lf, le = an.law_dissipation_curve(m.runs[0].scene, 1e3)
+    d_fit = (dis.normalised["d0"], dis.normalised["d1"], dis.normalised["d2"])
+    d_paper = (p["d0"], p["d1"], p["d2"])
+    for ft in (10.0, 100.0, 1000.0):
+        fn = ft * dis.force_y
+        exact = float(np.interp(ft, lf, le)) * dis.energy_unit
+        fit = float(an.scaling.dissipation_quadratic(ft, *d_fit)) * dis.energy_unit
+        si = float(an.scaling.dissipation_quadratic(fn, *d_paper))
+        printed = float(an.scaling.dissipation_quadratic(ft, *d_paper)) * dis.energy_unit
+        lines.append(f"| {ft:g} | {fn:.4g} | {exact:.4g} | {fit:.4g} | {si:.4g} | "
+                     f"{printed:.3g} |")
+    lines += ["", "Total dissipation at the last usable contact, prediction / simulation:", ""]
     names = list(next(iter(laws["total_dissipation"].values()))["prediction_over_simulation"])
     lines += ["| run | simulated (J) | x/R* | " + " | ".join(names) + " |",
               "|---|---|---|" + "---|" * len(names)]
