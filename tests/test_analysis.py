@@ -139,6 +139,18 @@ def test_usable_contacts_need_the_trailing_waves_to_have_passed() -> None:
     assert not an.usable_contacts(run, lag=0.5, end_margin=40).any()
 
 
+def test_peak_settling_sees_a_late_rise() -> None:
+    """Peaks usable at 3/4 of the run are final; a later, larger wave at one is reported."""
+    run = synthetic(I_BIG, 2e5, n=40)
+    n, change = an.peak_settling(run)
+    assert n > 10 and change == 0.0
+    late = run.forces.copy()
+    late[-1, 0] = 2.0 * late[:, 0].max()          # contact 1 doubles at the very end
+    n, change = an.peak_settling(ChainResult(run.scene, run.times, late, run.dissipated,
+                                             run.contact_x, run.thermo, 0))
+    assert change == pytest.approx(1.0, rel=1e-3)  # refinement changes the first peak ~1e-6
+
+
 def test_decay_law_recovers_a_b_c_and_the_transition(runs: list[an.RunData]) -> None:
     """Eqs. 25-26 and the transition contact come back from the pooled runs and per run."""
     for group in (runs, runs[:1], runs[2:]):

@@ -333,6 +333,31 @@ def usable_contacts(result: ChainResult, lag: float = 0.5, end_margin: int = 10,
     return ok
 
 
+def peak_settling(result: ChainResult, at: float = 0.75, lag: float = 0.5) -> tuple[int, float]:
+    """Check :func:`usable_contacts` on the run itself: are those peaks really final?
+
+    The run is cut at ``at`` times its length; the contacts usable in the cut run must have
+    the same peak force in the full run.
+
+    Returns
+    -------
+    n, change : int, float
+        Contacts usable in the cut run and the largest relative change of their peak force
+        between the cut and the full run.
+    """
+    if not 0 < at < 1:
+        raise ValueError(f"at must be in (0, 1), got {at}")
+    rows = result.times <= at * result.times[-1]
+    cut = ChainResult(result.scene, result.times[rows], result.forces[rows], result.dissipated,
+                      result.contact_x, result.thermo, result.lammps_version)
+    ok = usable_contacts(cut, lag)
+    if not ok.any():
+        return 0, 0.0
+    before = refined_peaks(cut.times, cut.forces)[ok]
+    after = refined_peaks(result.times, result.forces)[ok]
+    return int(ok.sum()), float(np.max(np.abs(after / before - 1.0)))
+
+
 def run_data(result: ChainResult, lag: float = 0.5, fraction: float = 0.01) -> RunData:
     """Per-contact quantities of ``result`` in the paper's units.
 

@@ -414,6 +414,14 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
               f"{wall.get('simulations', math.nan):.0f} s of LAMMPS runs "
               f"({wall.get('new_runs', 0):.0f} s of them run now, the rest reused from the "
               "sweep storage).", ""]
+    ps = laws["meta"].get("peak_settling")
+    if ps:
+        lines += [f"Usable contacts are those whose leading front arrived before t_end/1.5 and "
+                  f"more than 10 contacts from the free end. Check: with each run cut at 3/4 of "
+                  f"its length, the {min(ps['usable_at_three_quarters'])}-"
+                  f"{max(ps['usable_at_three_quarters'])} contacts usable then change their "
+                  f"peak force by at most {_fmt(ps['largest_change'], 2)} (relative) by the "
+                  f"end.", ""]
     lines += ["x is the distance from the loaded face of bead 1, so contact k sits at "
               "x/R* = 4k (the paper's x~_t = 28 is its seventh contact). Uncertainties are "
               "one-sigma fit errors; points along one chain are correlated, so they understate "
@@ -614,6 +622,12 @@ def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None
     runs = [an.run_data(r) for r in results]
     m = measure(runs, plan.max_pulse)
     laws = laws_dict(m)
+    settled = [an.peak_settling(r) for r in results]
+    laws["meta"]["peak_settling"] = {
+        "usable_at_three_quarters": [n for n, _ in settled],
+        "largest_change": max(c for _, c in settled),
+        "note": "each run cut at 3/4 of its length: the contacts usable then keep their peak "
+                "force to this relative change by the end of the run"}
     say("writing figures")
     pag20 = next((r for r in results if math.isclose(r.scene.amplitude, 20e3)
                   and math.isclose(r.scene.T, 10e-6, rel_tol=1e-6)), None)
