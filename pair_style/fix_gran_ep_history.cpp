@@ -68,11 +68,20 @@ double *FixGranEPHistory::find(int i, tagint partner) const
 }
 
 /* ----------------------------------------------------------------------
-   new zeroed record of atom i for partner ID; a full table is an error
+   new zeroed record of atom i for partner ID. A full table first drops the
+   records of contacts that never yielded (Hertz, nothing to remember); a
+   table full of yielded contacts is an error.
 ------------------------------------------------------------------------- */
 
 double *FixGranEPHistory::insert(int i, tagint partner)
 {
+  if (npartner[i] == max_contacts) {
+    double *rec = records[i];
+    for (int k = 0; k < npartner[i];) {
+      if (rec[k * NSLOT + ALPHA_R] <= 0.0) remove(i, rec + k * NSLOT);
+      else k++;
+    }
+  }
   if (npartner[i] == max_contacts)
     error->one(FLERR,
                "Pair gran/ep: atom {} would remember more than {} contacts; raise the "

@@ -122,20 +122,7 @@ void PairGranEP::compute(int eflag, int vflag)
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double radsum = radi + radius[j];
 
-      if (rsq >= radsum * radsum) {
-        // apart: an elastic contact is forgotten, a yielded one is kept
-        if (store && history && history->count(i)) {
-          double *rec = history->find(i, tag[j]);
-          if (rec && rec[Slot::ALPHA_R] <= 0.0) {
-            history->remove(i, rec);
-            if (j < nlocal) {
-              double *mirror = history->find(j, tag[i]);
-              if (mirror) history->remove(j, mirror);
-            }
-          }
-        }
-        continue;
-      }
+      if (rsq >= radsum * radsum) continue;    // apart: no force, records stay as they are
 
       const int jtype = type[j];
       const ContactLaw &law = laws[itype][jtype];
