@@ -1,0 +1,590 @@
+"""A reference solution of the 1-D bead chain that does not use LAMMPS' integrator.
+
+The chain of ``inputs/chain.in`` (Pal, Awasthi & Geubelle 2013, Sect. 3.1, Eqs. 18-21)::
+
+    m_i u_i'' = F(alpha_{i-1,i}) - F(alpha_{i,i+1}),   m_1 u_1'' = f(t) - F(alpha_{1,2}),
+    alpha_{i,i+1} = u_i - u_{i+1}     (beads placed just touching),
+    f(t) = P sin(pi t / T) for 0 <= t <= T, 0 after,
+
+integrated by an adaptive 8th-order Runge-Kutta method (scipy's DOP853) at tight tolerances.
+The contact force is the very law of the pair style, evaluated by the same C++ header through
+:class:`granwave.law.ContactLaw`, one vectorised call per right-hand side evaluation.
+
+State and memory
+----------------
+The state is ``(alpha_k, v_i, alpha_max_k, W)``: contact overlaps instead of bead displacements
+(``alpha_k' = v_k - v_{k+1}``, so small overlaps far down the chain are not differences of large
+displacements), bead velocities, the largest overlap of each contact, and the work done by the
+pulse (``W' = f(t) v_1``). The law's memory is carried as a state variable with::
+
+    alpha_max' = max(alpha', 0)   if alpha >= alpha_max,   0 otherwise,
+
+whose solution is exactly ``alpha_max(t) = max(0, max_{s <= t} alpha(s))``. The alternative,
+integrating in short windows with ``alpha_max`` frozen inside each window and updated between
+windows, is wrong whenever a contact turns from loading to unloading inside a window (the law
+then unloads along the loading curve instead of along the branch from the turning point), so
+its error depends on the window length and would need a convergence study of its own. With the
+extra state, the right-hand side stays continuous in the state at a turning point (there
+``alpha' = 0``, so ``alpha_max'`` switches off continuously, and the branch meets the loading
+curve at ``alpha_max``); only its derivatives jump, which the integrator's error control
+resolves. The printed PAG law has two real force discontinuities (+0.31 % at yield, -1.6 % at
+the area-law switch): the error control shrinks the step onto them as well, and the convergence
+checks (:func:`solve_scene` at smaller tolerances) show that it suffices.
+
+The pulse switches off at ``T`` with a kink in ``f(t)``; ``[0, T]`` and ``[T, t_end]`` are
+integrated separately.
+
+Peaks and arrivals
+------------------
+The force at a contact never exceeds the loading force at its current ``alpha_max``, and the
+contact passed every overlap up to ``alpha_max`` on its loading curve; so the largest force a
+contact ever carried is ``sup F_load`` over ``[0, alpha_max(t_end)]`` (:func:`peak_force`), exact
+and free of any sampling error. The arrival of the leading front is the first time the force
+exceeds a fraction (1 %) of the contact's peak, as in
+:meth:`granwave.driver.ChainResult.arrival_times`: the first time ``alpha`` reaches the overlap
+of that force on the loading curve, found on the quintic Hermite interpolant of ``alpha``
+(value, rate and acceleration at the integrator's steps).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import DOP853
+from scipy.optimize import brentq
+
+from granwave.dumps import read_local
+from granwave.law import ContactLaw
+from granwave.scene import ChainScene
+
+FloatArray = NDArray[np.float64]
+
+# default relative tolerance; tighter values change the study's quantities by < 1e-9
+# (benchmarks/timestep_study.py --check-reference, docs/accuracy.md)
+DEFAULT_RTOL = 1e-10
+
+# a turning point is a new maximum only if alpha exceeds the remembered one by this (x alpha_y)
+_TURN_MARGIN = 1e-12
+
+
+@dataclass(frozen=True)
+class ChainModel:
+    """The ODE system of a bead chain: masses, contacts, law and load.
+
+    Parameters
+    ----------
+    masses : array_like, shape (n,)
+        Bead masses (kg), bead 1 first.
+    rstar : array_like, shape (n - 1,)
+        Effective radius R* of each contact (m).
+    law : ContactLaw
+        The contact law (one material for all contacts).
+    P, T : float
+        Amplitude (N) and duration (s) of the half-sine force on bead 1; ``P = 0`` for none.
+    v0 : array_like, shape (n,), optional
+        Initial bead velocities (m/s); zero by default.
+    """
+
+    masses: FloatArray
+    rstar: FloatArray
+    law: ContactLaw
+    P: float = 0.0
+    T: float = 1.0
+    v0: FloatArray | None = None
+
+    def __post_init__(self) -> None:
+        m = np.asarray(self.masses, dtype=float)
+        r = np.asarray(self.rstar, dtype=float)
+        if m.ndim != 1 or m.size < 2 or np.any(~(m > 0)):
+            raise ValueError("masses must be a 1-D array of at least 2 positive values")
+        if r.shape != (m.size - 1,) or np.any(~(r > 0)):
+            raise ValueError(f"rstar must hold {m.size - 1} positive values, got shape {r.shape}")
+        if not self.T > 0:
+            raise ValueError(f"pulse duration T must be > 0, got {self.T}")
+        object.__setattr__(self, "masses", m)
+        object.__setattr__(self, "rstar", r)
+        if self.v0 is not None:
+            v = np.asarray(self.v0, dtype=float)
+            if v.shape != m.shape:
+                raise ValueError(f"v0 must have shape {m.shape}, got {v.shape}")
+            object.__setattr__(self, "v0", v)
+
+    @classmethod
+    def from_scene(cls, scene: ChainScene) -> ChainModel:
+        """The chain of a :class:`~granwave.scene.ChainScene` (as ``inputs/chain.in`` builds it).
+
+        Masses are ``4/3 pi R^3 rho`` (``atom_style sphere`` with ``set density``).
+        """
+        r = np.asarray(scene.radii(), dtype=float)
+        mat = scene.material
+        law = ContactLaw(scene.model, E=mat.E, nu=mat.nu, sigma_y=mat.sigma_y,
+                         pag_form=scene.pag_form)
+        return cls(masses=4.0 / 3.0 * math.pi * r**3 * mat.rho,
+                   rstar=r[:-1] * r[1:] / (r[:-1] + r[1:]), law=law,
+                   P=scene.amplitude, T=scene.T)
+
+    @property
+    def n_beads(self) -> int:
+        """Number of beads."""
+        return int(self.masses.size)
+
+    @property
+    def uniform(self) -> bool:
+        """Whether all contacts have the same R* (then the law is called with it directly)."""
+        return bool(np.all(self.rstar == self.rstar[0]))
+
+    def pulse(self, t: float) -> float:
+        """The force on bead 1 at time ``t`` (N), Eq. 21."""
+        return self.P * math.sin(math.pi * t / self.T) if 0.0 <= t <= self.T else 0.0
+
+    def force(self, alpha: FloatArray, alpha_max: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Force and elastic energy of every contact in state (alpha, alpha_max).
+
+        For unequal R* the law is evaluated at R* = 1 and scaled: every length of the law is
+        proportional to R* at fixed E*, sigma_y (alpha_y = k_y R*), its forces to R*^2 and
+        energies to R*^3, so ``F(alpha; R*) = R*^2 F(alpha / R*; 1)`` (checked against direct
+        calls in ``tests/test_reference.py``).
+        """
+        if self.uniform:
+            return self.law.force(float(self.rstar[0]), alpha, alpha_max)
+        r = self.rstar
+        f, u = self.law.force(1.0, alpha / r, alpha_max / r)
+        return f * r**2, u * r**3
+
+    def loading_force(self, k: int, alpha: ArrayLike) -> FloatArray:
+        """Force on the first-loading curve of contact ``k`` (0-based)."""
+        return self.law.loading_force(float(self.rstar[k]), alpha)
+
+    def dissipation(self, alpha_max: FloatArray) -> FloatArray:
+        """Energy dissipated by each contact whose largest overlap is ``alpha_max`` (J).
+
+        Exactly zero for contacts that never yielded (and for ``hertz``), as in the pair style,
+        instead of the rounding-level difference of loading and unloading work.
+        """
+        am = np.asarray(alpha_max, dtype=float)
+        if self.law.model == "hertz":
+            return np.zeros_like(am)
+        r = self.rstar
+        if self.uniform:
+            d = self.law.dissipation(float(r[0]), am)
+        else:
+            d = self.law.dissipation(1.0, am / r) * r**3
+        yielded = am > self.law.alpha_y(1.0) * r
+        return np.where(yielded, d, 0.0)
+
+
+def peak_force(law: ContactLaw, rstar: float, alpha_max: float) -> float:
+    """Largest force a contact carried, given the largest overlap it reached.
+
+    ``sup F_load(a)`` for ``0 <= a <= alpha_max``: the loading force at ``alpha_max``, or, for
+    the printed PAG law, whose force drops by 1.6 % at the area-law switch ``a0 alpha_y``, the
+    force just below the switch if ``alpha_max`` lies beyond it and that force is larger.
+    """
+    if not alpha_max > 0:
+        return 0.0
+    top = float(law.loading_force(rstar, alpha_max)[0])
+    if law.model == "pag":
+        switch = law.area_switch() * law.alpha_y(rstar)
+        if alpha_max > switch:
+            below = float(law.loading_force(rstar, np.nextafter(switch, 0.0))[0])
+            top = max(top, below)
+    return top
+
+
+def _hermite5(s: FloatArray | float, h: float, p0: float, d0: float, a0: float,
+              p1: float, d1: float, a1: float) -> FloatArray | float:
+    """Quintic Hermite interpolant on [0, 1] from values, first and second derivatives."""
+    s2 = s * s
+    s3 = s2 * s
+    s4 = s3 * s
+    s5 = s4 * s
+    h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5
+    h1 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5
+    h2 = 0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5
+    h3 = 0.5 * s3 - s4 + 0.5 * s5
+    h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5
+    h5 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5
+    return (p0 * h0 + h * d0 * h1 + h * h * a0 * h2 + h * h * a1 * h3 + h * d1 * h4 + p1 * h5)
+
+
+@dataclass
+class ReferenceResult:
+    """The reference solution at the integrator's accepted steps.
+
+    Attributes
+    ----------
+    model : ChainModel
+        What was integrated.
+    t : ndarray, shape (steps,)
+        Times of the accepted steps, 0 first (s).
+    alpha, alpha_dot, alpha_ddot : ndarray, shape (steps, n_beads - 1)
+        Overlap of each contact (m), its rate (m/s) and acceleration (m/s^2).
+    alpha_max : ndarray, shape (steps, n_beads - 1)
+        Largest overlap of each contact so far (m).
+    v : ndarray, shape (steps, n_beads)
+        Bead velocities (m/s).
+    work : ndarray, shape (steps,)
+        Work done by the pulse (J).
+    rtol : float
+        Relative tolerance used.
+    evaluations : int
+        Right-hand side evaluations.
+    events : int
+        Turning points located (restarts of the integrator).
+    wall : float
+        Wall time of the integration (s).
+    """
+
+    model: ChainModel
+    t: FloatArray
+    alpha: FloatArray
+    alpha_dot: FloatArray
+    alpha_ddot: FloatArray
+    alpha_max: FloatArray
+    v: FloatArray
+    work: FloatArray
+    rtol: float
+    evaluations: int
+    wall: float
+    events: int = 0
+    _peaks: FloatArray | None = field(default=None, repr=False)
+
+    def peak_forces(self) -> FloatArray:
+        """Largest force each contact ever carried (N), from its final ``alpha_max``."""
+        if self._peaks is None:
+            m = self.model
+            am = self.alpha_max[-1]
+            self._peaks = np.array([peak_force(m.law, float(m.rstar[k]), float(am[k]))
+                                    for k in range(am.size)])
+        return self._peaks
+
+    def reached(self) -> NDArray[np.bool_]:
+        """Contacts the wave reached: peak force above 1e-6 of the largest (as the driver)."""
+        peak = self.peak_forces()
+        return peak > 1e-6 * peak.max()
+
+    def alpha_at(self, k: int, t: float) -> float:
+        """Overlap of contact ``k`` at time ``t`` (quintic Hermite between steps)."""
+        j = int(np.searchsorted(self.t, t, side="right"))
+        j = min(max(j, 1), self.t.size - 1)
+        t0, t1 = self.t[j - 1], self.t[j]
+        h = t1 - t0
+        return float(_hermite5((t - t0) / h, h, self.alpha[j - 1, k], self.alpha_dot[j - 1, k],
+                               self.alpha_ddot[j - 1, k], self.alpha[j, k],
+                               self.alpha_dot[j, k], self.alpha_ddot[j, k]))
+
+    def forces_at(self, times: ArrayLike) -> FloatArray:
+        """Force of every contact at the given times (N), shape (len(times), n_beads - 1).
+
+        Overlaps are interpolated; ``alpha_max`` is taken as the larger of its value at the
+        step before and the interpolated overlap (exact unless a contact turns inside a step).
+        """
+        ts = np.atleast_1d(np.asarray(times, dtype=float))
+        j = np.clip(np.searchsorted(self.t, ts, side="right"), 1, self.t.size - 1)
+        t0, t1 = self.t[j - 1], self.t[j]
+        h = (t1 - t0)[:, None]
+        s = ((ts - t0) / (t1 - t0))[:, None]
+        a = _hermite5(s, h, self.alpha[j - 1], self.alpha_dot[j - 1], self.alpha_ddot[j - 1],
+                      self.alpha[j], self.alpha_dot[j], self.alpha_ddot[j])
+        am = np.maximum(self.alpha_max[j - 1], a)
+        f, _ = self.model.force(np.ravel(a), np.ravel(am))
+        return f.reshape(a.shape)
+
+    def arrival_times(self, fraction: float = 0.01) -> FloatArray:
+        """Time at which the leading front reaches each contact (s; NaN if it never did).
+
+        The first time the force exceeds ``fraction`` of the contact's peak force
+        (the definition of :meth:`granwave.driver.ChainResult.arrival_times`).
+        """
+        if not 0 < fraction < 1:
+            raise ValueError(f"fraction must be in (0, 1), got {fraction}")
+        peak = self.peak_forces()
+        reached = self.reached()
+        out = np.full(peak.size, np.nan)
+        for k in np.nonzero(reached)[0]:
+            out[k] = self._crossing(int(k), fraction * peak[k])
+        return out
+
+    def _crossing(self, k: int, level: float) -> float:
+        m = self.model
+        am_end = float(self.alpha_max[-1, k])
+        # the overlap of `level` on the loading curve (increasing up to any force jump)
+        a_level = brentq(lambda a: float(m.loading_force(k, a)[0]) - level, 0.0, am_end,
+                         xtol=1e-15 * am_end, rtol=4 * np.finfo(float).eps)
+        above = np.nonzero(self.alpha[:, k] >= a_level)[0]
+        j = int(above[0])
+        if j == 0:
+            return float(self.t[0])
+        t0, t1 = self.t[j - 1], self.t[j]
+        h = t1 - t0
+        args = (h, self.alpha[j - 1, k], self.alpha_dot[j - 1, k], self.alpha_ddot[j - 1, k],
+                self.alpha[j, k], self.alpha_dot[j, k], self.alpha_ddot[j, k])
+        # first sign change on a fine grid of the step, then a root in that cell
+        s = np.linspace(0.0, 1.0, 65)
+        g = np.asarray(_hermite5(s, *args)) - a_level
+        i = int(np.nonzero(g >= 0)[0][0])
+        if i == 0:
+            return float(t0)
+        root = brentq(lambda x: float(_hermite5(x, *args)) - a_level, s[i - 1], s[i],
+                      xtol=1e-15, rtol=4 * np.finfo(float).eps)
+        return float(t0 + root * h)
+
+    def dissipated(self) -> FloatArray:
+        """Energy dissipated in each contact by the end (J)."""
+        return self.model.dissipation(self.alpha_max[-1])
+
+    def energies(self, every: int = 1) -> dict[str, FloatArray]:
+        """Energy budget at every ``every``-th step and at the last one.
+
+        Returns
+        -------
+        dict
+            ``t``, ``kinetic``, ``elastic``, ``dissipated``, ``work`` and
+            ``balance`` = kinetic + elastic + dissipated - work (J), as ``v_balance`` of
+            ``inputs/chain.in``.
+        """
+        idx = np.unique(np.r_[np.arange(0, self.t.size, max(1, every)), self.t.size - 1])
+        m = self.model
+        ke = 0.5 * (self.v[idx] ** 2 * m.masses).sum(axis=1)
+        pe = np.empty(idx.size)
+        dis = np.empty(idx.size)
+        for row, j in enumerate(idx):
+            _, u = m.force(self.alpha[j], self.alpha_max[j])
+            pe[row] = u.sum()
+            dis[row] = m.dissipation(self.alpha_max[j]).sum()
+        work = self.work[idx]
+        return {"t": self.t[idx], "kinetic": ke, "elastic": pe, "dissipated": dis, "work": work,
+                "balance": ke + pe + dis - work}
+
+    def energy_closure(self, every: int = 1) -> float:
+        """Largest |balance| relative to the final work (as ``ChainResult.energy_closure``)."""
+        e = self.energies(every)
+        return float(np.max(np.abs(e["balance"])) / e["work"][-1])
+
+
+def _rate(t: float, k: int, dense: Callable[[float], FloatArray], nc: int) -> float:
+    """alpha' of contact k at time t on a step's dense output (state: alpha, v, W)."""
+    y = dense(t)
+    return float(y[nc + k] - y[nc + k + 1])
+
+
+def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
+                atol: float | None = None) -> ReferenceResult:
+    """Integrate the chain from rest (or ``model.v0``) to ``t_end``.
+
+    Parameters
+    ----------
+    model : ChainModel
+        The chain.
+    t_end : float
+        End time (s).
+    rtol : float
+        Relative tolerance of DOP853.
+    atol : float, optional
+        Absolute tolerance in units of each component's scale (overlaps: alpha_y of the
+        smallest contact, or 1e-4 R* for hertz; speeds: I/m_1 or max |v0|; work: I^2/m_1).
+        Defaults to ``rtol``.
+
+    Returns
+    -------
+    ReferenceResult
+    """
+    if not t_end > 0:
+        raise ValueError(f"t_end must be > 0, got {t_end}")
+    n = model.n_beads
+    nc = n - 1
+    m = model.masses
+    law = model.law
+    rmin = float(model.rstar.min())
+    a_scale = law.alpha_y(rmin) if law.model != "hertz" else 1e-4 * rmin
+    impulse = 2.0 * abs(model.P) * model.T / math.pi
+    v0 = np.zeros(n) if model.v0 is None else model.v0
+    v_scale = max(impulse / m[0], float(np.max(np.abs(v0))))
+    w_scale = max(impulse**2 / m[0], float(0.5 * np.sum(m * v0**2)), 1e-300)
+    atol_vec = (rtol if atol is None else atol) * np.concatenate(
+        [np.full(nc, a_scale), np.full(n, v_scale), [w_scale]])
+    sl_a, sl_v = slice(0, nc), slice(nc, nc + n)
+    # memory: a contact is loading (alpha_max = alpha) or on the branch of alpha_max[k]
+    loading = np.ones(nc, dtype=bool)
+    alpha_max = np.zeros(nc)
+    margin = _TURN_MARGIN * a_scale
+    evaluations = 0
+
+    def rhs_for(pulse_on: bool) -> Callable[[float, FloatArray], FloatArray]:
+        amp, dur = model.P, model.T
+
+        def rhs(t: float, y: FloatArray) -> FloatArray:
+            nonlocal evaluations
+            evaluations += 1
+            a, v = y[sl_a], y[sl_v]
+            f, _ = model.force(a, np.where(loading, a, alpha_max))
+            push = amp * math.sin(math.pi * t / dur) if pulse_on else 0.0
+            out = np.empty_like(y)
+            out[sl_a] = v[:-1] - v[1:]
+            acc = out[sl_v]
+            acc[:] = 0.0
+            acc[:-1] -= f
+            acc[1:] += f
+            acc[0] += push
+            acc /= m
+            out[-1] = push * v[0]
+            return out
+
+        return rhs
+
+    def memory() -> FloatArray:
+        return np.maximum(np.where(loading, ys[-1][sl_a], alpha_max), 0.0)
+
+    def climb(y: FloatArray) -> None:
+        # contacts back above their alpha_max are on the loading curve again (the law's
+        # max(alpha, alpha_max) already gave them the loading force)
+        up = ~loading & (y[sl_a] > alpha_max)
+        loading[up] = True
+
+    y = np.concatenate([np.zeros(nc), v0, [0.0]])
+    pulse_on = model.P != 0.0
+    ts: list[float] = [0.0]
+    ys: list[FloatArray] = [y]
+    fs: list[FloatArray] = [rhs_for(pulse_on)(0.0, y)]
+    ams: list[FloatArray] = [memory()]
+    t = 0.0
+    h_next: float | None = None
+    events = 0
+    start = time.perf_counter()
+    while t < t_end:
+        on = pulse_on and t < model.T
+        bound = min(model.T, t_end) if on else t_end
+        fun = rhs_for(on)
+        first = None if h_next is None else min(h_next, bound - t)
+        solver = DOP853(fun, t, ys[-1], bound, rtol=rtol, atol=atol_vec, first_step=first)
+        fs[-1] = solver.f
+        event = False
+        while solver.status == "running":
+            solver.step()
+            if solver.status == "failed":
+                raise RuntimeError(f"DOP853 failed at t = {solver.t}")
+            t0, t1 = float(solver.t_old), float(solver.t)
+            y0, y1 = solver.y_old, solver.y
+            rate0 = y0[nc:nc + n - 1] - y0[nc + 1:nc + n]
+            rate1 = y1[nc:nc + n - 1] - y1[nc + 1:nc + n]
+            turning = np.nonzero((rate0 >= 0.0) & (rate1 < 0.0))[0]
+            first_turn: tuple[float, int] | None = None
+            if turning.size:
+                dense = solver.dense_output()
+                for k in turning:
+                    k = int(k)
+                    tk = t0 if _rate(t0, k, dense, nc) <= 0.0 else brentq(
+                        _rate, t0, t1, args=(k, dense, nc), xtol=1e-16 * t1,
+                        rtol=4 * np.finfo(float).eps)
+                    top = float(dense(tk)[k])
+                    # a turn matters where alpha is a new maximum (> 0 and above the
+                    # remembered one, beyond a rounding margin)
+                    ref = max(0.0, float(y0[k])) if loading[k] else float(alpha_max[k])
+                    if top > ref + margin and (first_turn is None or tk < first_turn[0]):
+                        first_turn = (tk, k)
+            if first_turn is not None:
+                tk, k = first_turn
+                yk = np.asarray(dense(tk))
+                climb(yk)
+                loading[k] = False
+                alpha_max[k] = yk[k]
+                events += 1
+                h_next = max(tk - t0, 1e-3 * (t1 - t0))
+                t = tk
+                ts.append(t)
+                ys.append(yk)
+                fs.append(fun(t, yk))    # replaced by the new solver's derivative
+                ams.append(memory())
+                event = True
+                break
+            climb(y1)
+            ts.append(t1)
+            ys.append(y1.copy())
+            fs.append(np.asarray(solver.f).copy())
+            ams.append(memory())
+            h_next = t1 - t0
+        if not event:
+            t = bound
+    wall = time.perf_counter() - start
+    # f is continuous at T (the pulse ends at zero force), so one derivative serves both pieces
+    t_arr = np.asarray(ts)
+    y_arr = np.asarray(ys)
+    f_arr = np.asarray(fs)
+    acc = f_arr[:, sl_v]
+    return ReferenceResult(
+        model=model, t=t_arr, alpha=y_arr[:, sl_a], alpha_dot=f_arr[:, sl_a],
+        alpha_ddot=acc[:, :-1] - acc[:, 1:], alpha_max=np.asarray(ams), v=y_arr[:, sl_v],
+        work=y_arr[:, -1], rtol=rtol, evaluations=evaluations, wall=wall, events=events,
+    )
+
+
+def solve_scene(scene: ChainScene, t_end: float | None = None, rtol: float = DEFAULT_RTOL,
+                atol: float | None = None) -> ReferenceResult:
+    """Reference solution of a :class:`~granwave.scene.ChainScene` (its ``dt`` is ignored).
+
+    Parameters
+    ----------
+    scene : ChainScene
+        The chain, material, law and pulse.
+    t_end : float, optional
+        End time (s); defaults to ``scene.t_end``.
+    rtol, atol : float
+        Tolerances, as in :func:`solve_chain`.
+    """
+    return solve_chain(ChainModel.from_scene(scene), scene.t_end if t_end is None else t_end,
+                       rtol=rtol, atol=atol)
+
+
+# comparing LAMMPS with the reference
+
+
+def alpha_max_from_dump(dump: str | Path, n_contacts: int) -> FloatArray:
+    """Largest overlap each contact reached in a LAMMPS run, from its per-contact dump.
+
+    The largest ``alpha_max`` (column p2, ``c_contact[2]`` in ``inputs/chain.in``) over the
+    frames, contact k (0-based) joining beads k+1 and k+2. LAMMPS updates ``alpha_max`` at every
+    step, so with :func:`peak_force` this gives the peak force over every step of the run,
+    however sparse the frames.
+    """
+    am = np.zeros(n_contacts)
+    for frame in read_local(dump):
+        if frame.data.size == 0:
+            continue
+        i1, i2 = frame.column("c_pid[1]"), frame.column("c_pid[2]")
+        adjacent = np.abs(i1 - i2) == 1
+        k = np.minimum(i1, i2)[adjacent].astype(int) - 1
+        np.maximum.at(am, k, frame.column("c_contact[2]")[adjacent])
+    return am
+
+
+def crossing_time(times: FloatArray, values: FloatArray, level: float) -> float:
+    """First time a sampled series reaches ``level``, by cubic interpolation (s; NaN if never).
+
+    The cubic through the four samples around the first sample at or above ``level`` (the
+    two on either side, shifted inwards at the ends) is solved for ``level`` in the bracketing
+    interval.
+    """
+    above = np.nonzero(values >= level)[0]
+    if above.size == 0:
+        return math.nan
+    j = int(above[0])
+    if j == 0:
+        return float(times[0])
+    lo = min(max(j - 2, 0), max(times.size - 4, 0))
+    idx = np.arange(lo, min(lo + 4, times.size))
+    x0, x1 = times[j - 1], times[j]
+    scale = x1 - x0
+    coef = np.polyfit((times[idx] - x0) / scale, values[idx] - level, idx.size - 1)
+    roots = np.roots(coef)
+    real = roots[np.abs(roots.imag) < 1e-9].real
+    inside = real[(real >= -1e-9) & (real <= 1 + 1e-9)]
+    if inside.size == 0:       # fall back on the straight line, as the driver does
+        f0, f1 = values[j - 1], values[j]
+        return float(x0 + (level - f0) / (f1 - f0) * scale)
+    return float(x0 + inside.min() * scale)
