@@ -33,6 +33,11 @@ static const char *const MODEL_NAMES[] = {"pag", "thornton", "hertz"};
 static const char *const UNIT_STYLES[] = {"si", "cgs", "micro", "nano", "lj"};
 
 static constexpr int DEFAULT_MAX_CONTACTS = 12;
+
+// omega dt of the stiffest contact: warn beyond 0.3 (fewer than ~20 steps per oscillation
+// period, energy errors of order 1e-3), stop beyond 2 (velocity Verlet is unstable)
+static constexpr double WARN_OMEGA_DT = 0.3;
+static constexpr double MAX_OMEGA_DT = 2.0;
 static constexpr double DEFAULT_WARN_OVERLAP = 0.2;
 static constexpr double DEFAULT_MAX_OVERLAP = 1.0;
 
@@ -44,7 +49,7 @@ PairGranEP::PairGranEP(LAMMPS *lmp) :
     Pair(lmp), e_mod(nullptr), nu(nullptr), sigma_y(nullptr), estar(nullptr), model(nullptr),
     maxrad(nullptr), laws(nullptr), pag_form(GranWave::PagForm::PRINTED),
     thornton_pressure(GranWave::ThorntonPressure::P_Y), max_contacts(12), warn_overlap(0.2),
-    max_overlap(1.0), history(nullptr), created_history(0), warned_overlap(0), warned_mixing(0),
+    max_overlap(1.0), history(nullptr), created_history(0), warned_overlap(0), warned_mixing(0), warned_timestep(0),
     worst_overlap{0.0, 0, 0}
 {
   single_enable = 1;
@@ -98,6 +103,8 @@ void PairGranEP::compute(int eflag, int vflag)
   const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const bool store = !update->setupflag;    // history is frozen in setup
+  const double *rmass = atom->rmass;
+  const double dtsq = update->dt * update->dt;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -132,6 +139,7 @@ void PairGranEP::compute(int eflag, int vflag)
       if (alpha > warn_overlap * rstar) check_overlap(alpha, rstar, i, j);
 
       double force, energy = 0.0;
+      double slope_n = 1.5, slope_from = 0.0;    // stiffness ~ n F / (alpha - alpha_R)
       if (law.elastic()) {
         force = law.loading_force(rstar, alpha);
         if (eflag) energy = 0.4 * force * alpha;
@@ -145,11 +153,21 @@ void PairGranEP::compute(int eflag, int vflag)
           rec = history->insert(i, tag[j]);
         }
         const bool changed = advance(law, rstar, alpha, rec, force, eflag ? &energy : nullptr);
+        slope_n = rec[Slot::EXPONENT];
+        slope_from = rec[Slot::ALPHA_R];
         if (store && changed && j < nlocal) {
           double *mirror = history->find(j, tag[i]);
           if (!mirror) mirror = history->insert(j, tag[i]);
           std::memcpy(mirror + 1, rec + 1, sizeof(double) * (FixGranEPHistory::NSLOT - 1));
         }
+      }
+
+      if (rmass && force > 0.0) {
+        // (omega dt)^2 of the contact as a two-body oscillator, with the branch's stiffness
+        // (at least the loading stiffness): Verlet is unstable beyond omega dt = 2
+        const double k = slope_n * force / (alpha - slope_from);
+        const double wdt2 = k * (1.0 / rmass[i] + 1.0 / rmass[j]) * dtsq;
+        if (wdt2 > WARN_OMEGA_DT * WARN_OMEGA_DT) check_timestep(std::sqrt(wdt2), i, j);
       }
 
       const double fpair = force / r;
@@ -284,6 +302,32 @@ void PairGranEP::check_overlap(double alpha, double rstar, int i, int j)
                    "every model here assumes small strains; forces are extrapolated "
                    "(warned once per process)",
                    ratio, atom->tag[i], atom->tag[j], warn_overlap);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   a contact too stiff for the time step: one warning, then an error at the
+   stability limit of velocity Verlet
+------------------------------------------------------------------------- */
+
+void PairGranEP::check_timestep(double omega_dt, int i, int j)
+{
+  if (omega_dt > MAX_OMEGA_DT)
+    error->one(FLERR,
+               "Pair gran/ep: the contact between atoms {} and {} oscillates with omega dt = "
+               "{:.3g} > {} at time step {}: velocity Verlet is unstable; use a time step below "
+               "{:.3g}",
+               atom->tag[i], atom->tag[j], omega_dt, MAX_OMEGA_DT, update->dt,
+               update->dt * WARN_OMEGA_DT / omega_dt);
+  if (!warned_timestep) {
+    warned_timestep = 1;
+    error->warning(FLERR,
+                   "Pair gran/ep: the contact between atoms {} and {} oscillates with omega dt = "
+                   "{:.3g} at time step {}: fewer than {:.0f} steps per period, expect energy "
+                   "errors of ~{:.1g}; a time step below {:.3g} resolves it (warned once per "
+                   "process)",
+                   atom->tag[i], atom->tag[j], omega_dt, update->dt, 2.0 * M_PI / omega_dt,
+                   omega_dt * omega_dt / 24.0, update->dt * WARN_OMEGA_DT / omega_dt);
   }
 }
 

@@ -47,7 +47,7 @@ class PairGranEP : public Pair {
 
   FixGranEPHistory *history;    // nullptr when every type pair is hertz
   int created_history;          // 1 once this pair style has created its history fix
-  int warned_overlap, warned_mixing;
+  int warned_overlap, warned_mixing, warned_timestep;
   struct {
     double ratio;
     tagint atom1, atom2;
@@ -62,6 +62,7 @@ class PairGranEP : public Pair {
   static double record_dissipation(const double *record);
   void check_overlap(double alpha, double rstar, int i, int j);
   void report_setup_overlap();
+  void check_timestep(double omega_dt, int i, int j);
   double dissipated_here() const;
 };
 
