@@ -147,8 +147,9 @@ def _parser() -> argparse.ArgumentParser:
                                    "velocity scaling) and write OUT/laws.json, OUT/report.md "
                                    "(every constant beside the paper's value) and "
                                    "OUT/figures/*.png (Figs. 2, 7, 11-16). The full version "
-                                   "runs 11 chains of 450 beads for 8 ms (a few minutes on two "
-                                   "cores); --quick runs 5 small chains in seconds.")
+                                   "runs 10 chains of 800 beads for 16 ms and one elastic "
+                                   "chain (about 15 minutes on two cores); --quick runs 5 "
+                                   "small chains in seconds. Runs already stored are reused.")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--quick", action="store_true", help="small version (for tests)")
     p.add_argument("--sweep", type=Path, default=None,

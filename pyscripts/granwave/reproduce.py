@@ -54,8 +54,8 @@ class Plan:
         P = 2 kN with I = 0.127 N s (T = 100 us).
     """
 
-    n_beads: int = 450
-    t_end: float = 8e-3
+    n_beads: int = 800
+    t_end: float = 16e-3
     sample_every: int = 200
     thermo_every: int = 4000
     hertz_beads: int = 150
@@ -64,8 +64,10 @@ class Plan:
     max_pulse: float = 20e-6
 
 
-# 8 ms moves the front ~300 contacts down the chain (x/R* ~ 1200) for the largest impulse;
-# 450 beads keep it clear of the free end. Samples every 1 us (200 steps of 5 ns).
+# 16 ms moves the front of the largest impulse ~650 contacts down the chain; contacts are
+# final up to ~440 (x/R* ~ 1800), where F_max has decayed to ~5 F_y, the end of the plastic
+# regime the laws describe. 800 beads keep the front clear of the free end. Samples every
+# 1 us (200 steps of 5 ns).
 FULL = Plan()
 QUICK = Plan(n_beads=60, t_end=1.2e-3, sample_every=400, thermo_every=4000, hertz_beads=40,
              hertz_t_end=2e-4,
@@ -392,7 +394,7 @@ def write_figures(m: Measured, pag20: ChainResult | None, hertz: ChainResult | N
 def _fmt(x: float | None, digits: int = 3) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
-    if isinstance(x, int) or (abs(x - round(x)) <= 1e-9 * max(1.0, abs(x)) and abs(x) < 1e6):
+    if isinstance(x, int) or (1.0 <= abs(x) < 1e6 and abs(x - round(x)) <= 1e-9 * abs(x)):
         return str(round(x))
     return f"{x:.{digits}g}"
 
@@ -409,24 +411,24 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
     lines += [f"Runs: {len(m.runs)} elasto-plastic chains (Table 1; "
               f"{m.runs[0].scene.n_beads} beads, {m.runs[0].scene.t_end * 1e3:g} ms, law "
               f"`{m.runs[0].scene.model}` `{m.runs[0].scene.pag_form}`), "
-              f"{len(m.fitted)} with pulses T <= 20 us used in the fits. Wall time: "
-              f"{wall.get('total', math.nan):.0f} s in all, of which "
-              f"{wall.get('simulations', math.nan):.0f} s of LAMMPS runs "
-              f"({wall.get('new_runs', 0):.0f} s of them run now, the rest reused from the "
-              "sweep storage).", ""]
+              f"{len(m.fitted)} with pulses T <= 20 us used in the fits. Wall time of this "
+              f"reproduction: {wall.get('total', math.nan):.0f} s. The LAMMPS runs took "
+              f"{wall.get('simulations', math.nan):.0f} s summed over the runs (run side by "
+              f"side), {wall.get('new_runs', 0):.0f} s of them in this reproduction (the rest "
+              "reused from the sweep storage).", ""]
     ps = laws["meta"].get("peak_settling")
     if ps:
         lines += [f"Usable contacts are those whose leading front arrived before t_end/1.5 and "
                   f"more than 10 contacts from the free end. Check: with each run cut at 3/4 of "
                   f"its length, the {min(ps['usable_at_three_quarters'])}-"
                   f"{max(ps['usable_at_three_quarters'])} contacts usable then change their "
-                  f"peak force by at most {_fmt(ps['largest_change'], 2)} (relative) by the "
-                  f"end.", ""]
+                  f"peak force by at most {ps['largest_change']:.2g} (relative) by the end.",
+                  ""]
     lines += ["x is the distance from the loaded face of bead 1, so contact k sits at "
-              "x/R* = 4k (the paper's x~_t = 28 is its seventh contact). Uncertainties are "
-              "one-sigma fit errors; points along one chain are correlated, so they understate "
-              "the real uncertainty, for which the spread across impulses is a better guide.",
-              ""]
+              "x/R* = 4k (the paper's x~_t = 28 is its seventh contact). a, b, C and the "
+              "transition are means over the impulses, each fitted on its own, with the "
+              "standard error of that mean (+-); the other +- are one-sigma fit errors, which "
+              "understate the uncertainty since points along one chain are correlated.", ""]
     lines += ["## Constants", "",
               "| constant | measured | +- | paper | fit range | units | per impulse |",
               "|---|---|---|---|---|---|---|"]
