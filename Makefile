@@ -13,7 +13,7 @@ $(VENV)/.installed: $(SOURCES)
 
 ## demo: set up, run the elastic and elasto-plastic chain and write figures to out/demo
 demo: $(VENV)/.installed
-	$(PY) -m granwave.demo --out out/demo
+	$(VENV)/bin/granwave demo --out out/demo
 
 ## test: set up, check style and run the test suite
 test: $(VENV)/.installed

@@ -130,3 +130,21 @@ def test_bad_input_is_a_clear_error(args: tuple[str, ...], message: str, tmp_pat
     assert out.returncode == 2, (out.stdout, out.stderr)
     assert message in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_demo_writes_figures(tmp_path: Path) -> None:
+    """``granwave demo`` (the README's main job) on a short chain writes its figures and a
+    summary whose energy balance closes."""
+    out = tmp_path / "demo"
+    proc = granwave("demo", "--out", str(out), "--beads", "12", "--t-end", "40e-6",
+                    "--sample-every", "100")
+    assert proc.returncode == 0, proc.stdout[-1500:] + proc.stderr[-1500:]
+    for name in ("force_history", "force_map", "peak_force", "energy", "law_curves"):
+        assert (out / f"{name}.png").stat().st_size > 10_000
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["peak_force_pag_N"]) == 11
+    # same bound as the chain tests
+    assert summary["energy_closure_error_over_work"] < 1e-5
+    assert granwave("demo", "--help").stdout.startswith("usage: granwave demo")
+    bad = granwave("demo", "--beads", "1", "--out", str(out))
+    assert bad.returncode == 2 and "n_beads must be an integer >= 2" in bad.stderr

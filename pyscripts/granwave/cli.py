@@ -29,6 +29,7 @@ Pal, Awasthi & Geubelle, Granular Matter 15 (2013) 747, Sect. 3."""
 
 _EPILOG = """\
 examples:
+  granwave demo --out out/demo                                    elastic vs plastic chain, figures
   granwave chain --P 20e3 --T 10e-6 --beads 100 --out out/chain   one chain, OUT/summary.json
   granwave sweep --dir out/sweep --beads 450 --t-end 8e-3          the paper's Table 1 loads
   granwave sweep --dir out/sweep --list                            what a sweep holds
@@ -104,6 +105,10 @@ def _parser() -> argparse.ArgumentParser:
         description=_DESCRIPTION, epilog=_EPILOG)
     ap.add_argument("--version", action="version", version=f"granwave {__version__}")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    # the demo parses its own options (granwave demo --help)
+    sub.add_parser("demo", add_help=False,
+                   help="an elastic and an elasto-plastic 100-bead chain, with figures")
 
     p = sub.add_parser("chain", formatter_class=_Formatter, help="run one chain",
                        description="Run one chain hit by a half-sine pulse and write "
@@ -300,6 +305,11 @@ def _plot(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``granwave`` console script; returns the exit status."""
     ap = _parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["demo"]:
+        from granwave import demo
+
+        return demo.main(argv[1:], prog="granwave demo")
     args = ap.parse_args(argv)
     commands = {"chain": _chain, "sweep": _sweep, "reproduce": _reproduce, "plot": _plot}
     try:

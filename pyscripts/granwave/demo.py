@@ -3,7 +3,7 @@
 Runs ``inputs/chain.in`` twice in-process (``hertz`` and ``pag``), then writes figures in the
 manner of the paper's Figs. 2 and 11-13 and a ``summary.json``::
 
-    python -m granwave.demo --out out/demo
+    granwave demo --out out/demo
 """
 
 from __future__ import annotations
@@ -29,9 +29,9 @@ def run_with_progress(scene: ChainScene, workdir: Path, label: str) -> ChainResu
         return run_scene(scene, workdir, progress=advance)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Command-line entry point of the demo."""
-    ap = argparse.ArgumentParser(description=__doc__,
+def main(argv: list[str] | None = None, prog: str | None = None) -> int:
+    """Command-line entry point of the demo (``granwave demo``)."""
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=Path("out/demo"), help="output directory")
     ap.add_argument("--beads", type=int, default=100, help="beads in the chain (default 100)")
