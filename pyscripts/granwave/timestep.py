@@ -1,0 +1,196 @@
+"""An automatic time step for the bead chain, from the time-step study (docs/accuracy.md).
+
+With velocity Verlet and ``fix halfsine``, three errors set the accuracy of the peak contact
+forces:
+
+- the pulse quadrature: ``fix halfsine`` applies ``f(t_n)`` at each step, so the impulse
+  delivered is the trapezoidal sum of the half-sine, short by ``pi^2/12 (dt/T)^2``, and the
+  peak forces follow the impulse (``A (dt/T)^2``);
+- the contact dynamics: the phase and amplitude error ``~ (omega dt)^2`` of the stiffest
+  contact oscillation, ``omega = sqrt(2 k / m*)``, ``k = dF/dalpha`` at the peak force (the
+  unloading slope of a yielded PAG or Thornton contact, steeper than its loading curve), ``m*``
+  the reduced mass of the two beads; ``t_c = 2 / omega`` is also Verlet's stability limit
+  for that contact (``B (dt/t_c)^2``);
+- for the printed PAG law only, its force jumps (+0.31 % at yield, -1.6 % at the area-law
+  switch): a step lands at a random point across a jump and mis-times it by up to dt, an
+  O(dt) error (``C dt/t_c``).
+
+The study (``benchmarks/timestep_study.py``: the 100-bead brass chain, 20 kN / 10 us and
+500 kN / 0.2 us pulses, dt from 1 ns to failure) bounds the largest relative peak-force error
+over all contacts whose peak is final by::
+
+    e(dt) <= A (dt/T)^2 + B (dt/t_c)^2 + C dt/t_c
+
+with the constants :data:`A`, :data:`B`, :data:`C` below, ``t_c`` evaluated at the expected
+peak force (:func:`expected_peak_force`: the force of a two-bead collision with the pulse's
+impulse, capped at ``P``; the rule needs it only roughly, since the PAG unloading slope grows
+slowly with the force: ``t_c`` changes by ~1.3x between 7 and 20 kN for brass).
+:func:`suggest_timestep` keeps each term at or below the target::
+
+    dt = min(sqrt(e/A) T, sqrt(e/B) t_c, (e/C) t_c [printed PAG], T/4, t_c/2)
+
+(the "fraction of min(T, t_c)" form: the sum of the terms is then at most 3 e, and in practice
+one term dominates, e.g. the pulse term for short pulses, the contact terms for long ones).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Protocol
+
+import numpy as np
+from scipy.optimize import brentq
+
+from granwave.law import ContactLaw
+from granwave.scene import Material
+
+# error-model constants, fitted by benchmarks/timestep_study.py (docs/accuracy.md) to the
+# largest peak error over every contact whose peak is final (about 43 of the 99 contacts;
+# peaks there respond to the impulse with a sensitivity d ln F / d ln I of up to ~4.5 where
+# trailing waves merge with the leading one):
+# A: largest error / (dt/T)^2 of the 500 kN / 0.2 us runs (pulse-limited): the trapezoidal
+#    impulse deficit pi^2/12 = 0.82 (dt/T)^2 times that sensitivity (fit: 3.68)
+A = 3.7
+# B: largest error / (dt/t_c)^2 of the runs with an exact impulse, dt >= 0.02 t_c (fit: 1.01)
+B = 1.0
+# C: largest error / (dt/t_c) of the 20 kN printed runs below 0.02 t_c, less their pulse
+#    term: the printed PAG law's force jumps (-1.6 % at the area-law switch) give an O(dt)
+#    error (fit: 0.0095)
+C = 0.01
+# never more than this fraction of T or t_c, whatever the target
+MAX_FRACTION_T = 0.25
+MAX_FRACTION_TC = 0.5
+
+
+class SceneLike(Protocol):
+    """What :func:`suggest_timestep` needs of a chain (a :class:`~granwave.scene.ChainScene`)."""
+
+    material: Material
+    model: str
+    pag_form: str
+    T: float
+
+    @property
+    def amplitude(self) -> float: ...
+
+    def radii(self) -> list[float]: ...
+
+
+def contact_stiffness(law: ContactLaw, rstar: float, force: float) -> float:
+    """Steepest slope dF/dalpha of a contact that has reached ``force`` (N/m).
+
+    The larger of the loading slope at the overlap where the loading curve reaches ``force``
+    and the slope of the unloading branch from there, ``n F_max / (alpha_max - alpha_R)``
+    (equal to the loading slope for a contact that has not yielded).
+    """
+    if not force > 0:
+        raise ValueError(f"force must be > 0, got {force}")
+    hi = rstar * 1e-6
+    while float(law.loading_force(rstar, hi)[0]) < force:
+        hi *= 2.0
+        if hi > 10.0 * rstar:
+            raise ValueError(f"force {force} N is beyond the law's range for R* = {rstar} m")
+    alpha = brentq(lambda a: float(law.loading_force(rstar, a)[0]) - force, 0.0, hi,
+                   xtol=1e-14 * hi)
+    h = 1e-6 * alpha
+    f = law.loading_force(rstar, np.array([alpha - h, alpha, alpha + h]))
+    loading = max(f[1] - f[0], f[2] - f[1]) / h
+    b = law.branch(rstar, alpha)
+    unloading = b.n * b.f_max / (b.alpha_max - b.alpha_r) if b.alpha_max > b.alpha_r else 0.0
+    return float(max(loading, unloading))
+
+
+def _law(scene: SceneLike) -> ContactLaw:
+    m = scene.material
+    return ContactLaw(scene.model, E=m.E, nu=m.nu, sigma_y=m.sigma_y, pag_form=scene.pag_form)
+
+
+def expected_peak_force(scene: SceneLike) -> float:
+    """Estimate of the largest contact force, at contact 1 (N).
+
+    The pulse gives bead 1 the impulse I = 2 P T / pi; if bead 1 then hit bead 2 as a free
+    two-bead collision, the contact would load until its loading work equals the kinetic
+    energy of the relative motion, ``I^2 / (2 m_1) * m_2 / (m_1 + m_2)``. The force there
+    (7010 N for the paper's 20 kN / 10 us pulse, 3408 N for 500 kN / 0.2 us, against 6965 N
+    and 3444 N in the chain) is the estimate, capped at ``P`` (a slow pulse pushes the chain
+    quasi-statically and no contact carries much more than the applied force).
+    """
+    law = _law(scene)
+    r = np.asarray(scene.radii()[:2], dtype=float)
+    m1, m2 = 4.0 / 3.0 * math.pi * r**3 * scene.material.rho
+    rstar = float(r[0] * r[1] / (r[0] + r[1]))
+    p = scene.amplitude
+    impulse = 2.0 * p * scene.T / math.pi
+    energy = 0.5 * impulse**2 / m1 * m2 / (m1 + m2)
+    hi = rstar * 1e-6
+    while law.loading_work(rstar, 0.0, hi) < energy and hi < rstar:
+        hi *= 2.0
+    if law.loading_work(rstar, 0.0, hi) < energy:
+        return p
+    alpha = brentq(lambda a: law.loading_work(rstar, 0.0, a) - energy, 0.0, hi,
+                   xtol=1e-14 * hi)
+    return float(min(p, float(law.loading_force(rstar, alpha)[0])))
+
+
+def contact_time(scene: SceneLike, force: float | None = None) -> float:
+    """Shortest contact time scale ``t_c = 2 / omega = sqrt(2 m* / k)`` along the chain (s).
+
+    Parameters
+    ----------
+    scene : SceneLike
+        The chain (radii, material, law).
+    force : float, optional
+        Expected peak force at contact 1 (N); defaults to :func:`expected_peak_force`. At contact
+        k it is scaled by ``(R*_k / R*_1)^2``, the force scale of the law (``F_y ~ R*^2``), so a
+        chain of unequal beads is judged at comparable loading everywhere.
+    """
+    law = _law(scene)
+    f1 = expected_peak_force(scene) if force is None else force
+    r = np.asarray(scene.radii(), dtype=float)
+    mass = 4.0 / 3.0 * math.pi * r**3 * scene.material.rho
+    rstar = r[:-1] * r[1:] / (r[:-1] + r[1:])
+    mstar = mass[:-1] * mass[1:] / (mass[:-1] + mass[1:])
+    best = math.inf
+    seen: dict[tuple[float, float], float] = {}
+    for rs, ms in zip(rstar, mstar, strict=True):
+        key = (float(rs), float(ms))
+        if key not in seen:
+            k = contact_stiffness(law, float(rs), f1 * (rs / rstar[0]) ** 2)
+            seen[key] = math.sqrt(2.0 * ms / k)
+        best = min(best, seen[key])
+    return best
+
+
+def suggest_timestep(scene: SceneLike, target_error: float = 1e-3,
+                     constants: Sequence[float] | None = None) -> float:
+    """A time step whose peak-force error should stay at or below ``target_error`` (s).
+
+    ``dt = min(sqrt(e/A) T, sqrt(e/B) t_c, (e/C) t_c, T/4, t_c/2)``, the ``C`` term for the
+    printed PAG law only, with ``t_c`` from :func:`contact_time` at the expected peak force
+    (:func:`expected_peak_force`, from P and the impulse; see the module docstring).
+
+    Parameters
+    ----------
+    scene : SceneLike
+        The chain and its pulse, e.g. a :class:`~granwave.scene.ChainScene` (its ``dt`` is
+        ignored).
+    target_error : float
+        Largest relative peak-force error wanted, in (0, 1).
+    constants : (float, float, float), optional
+        The error-model constants (A, B, C); default: the study's.
+
+    Returns
+    -------
+    float
+        The time step (s).
+    """
+    if not 0 < target_error < 1:
+        raise ValueError(f"target_error must be in (0, 1), got {target_error}")
+    a, b, c = (A, B, C) if constants is None else constants
+    tc = contact_time(scene)
+    steps = [min(math.sqrt(target_error / a), MAX_FRACTION_T) * scene.T,
+             min(math.sqrt(target_error / b), MAX_FRACTION_TC) * tc]
+    if scene.model == "pag" and scene.pag_form == "printed":
+        steps.append(min(target_error / c, MAX_FRACTION_TC) * tc)
+    return min(steps)
