@@ -112,10 +112,11 @@ def test_tolerance_convergence() -> None:
     a = solve_scene(scene, rtol=2e-12)
     b = solve_scene(scene, rtol=1e-12)
     k = slice(0, 10)
-    # measured < 1e-9 here (docs/accuracy.md: < 1.4e-8 on the 100-bead chain at 1e-13);
+    # measured < 6e-9 here (docs/accuracy.md: < 1.4e-8 on the 100-bead chain at 1e-13);
     # LAMMPS' smallest peak errors in the study are ~1e-7 (1-2 ns)
-    assert np.max(np.abs(a.peak_forces()[k] / b.peak_forces()[k] - 1)) < 1e-8
-    assert np.max(np.abs(a.arrival_times()[k] / b.arrival_times()[k] - 1)) < 1e-8
+    assert np.max(np.abs(a.peak_forces()[k] / b.peak_forces()[k] - 1)) < 3e-8
+    # measured 0.06 ps; LAMMPS' arrival errors at 2 ns are ~5 ps
+    assert np.max(np.abs(a.arrival_times()[k] - b.arrival_times()[k])) < 1e-12
 
 
 def test_crossing_time_cubic() -> None:

@@ -3,7 +3,8 @@
 The chain of ``inputs/chain.in`` (Pal, Awasthi & Geubelle 2013, Sect. 3.1, Eqs. 18-21)::
 
     m_i u_i'' = F(alpha_{i-1,i}) - F(alpha_{i,i+1}),   m_1 u_1'' = f(t) - F(alpha_{1,2}),
-    alpha_{i,i+1} = u_i - u_{i+1}     (beads placed just touching),
+    alpha_{i,i+1} = u_i - u_{i+1} - gap   (beads placed just touching, or ``gap`` apart, as
+                                           ``inputs/chain.in`` does by 1e-10 diameters),
     f(t) = P sin(pi t / T) for 0 <= t <= T, 0 after,
 
 integrated by an adaptive 8th-order Runge-Kutta method (scipy's DOP853) at tight tolerances.
@@ -49,6 +50,7 @@ of that force on the loading curve, found on the quintic Hermite interpolant of 
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -61,6 +63,7 @@ from scipy.optimize import brentq
 
 from granwave.dumps import read_local
 from granwave.law import ContactLaw
+from granwave.plugin import input_path
 from granwave.scene import ChainScene
 
 FloatArray = NDArray[np.float64]
@@ -89,6 +92,8 @@ class ChainModel:
         Amplitude (N) and duration (s) of the half-sine force on bead 1; ``P = 0`` for none.
     v0 : array_like, shape (n,), optional
         Initial bead velocities (m/s); zero by default.
+    gap : float
+        Initial gap between neighbours (m): every overlap starts at ``-gap``.
     """
 
     masses: FloatArray
@@ -97,6 +102,7 @@ class ChainModel:
     P: float = 0.0
     T: float = 1.0
     v0: FloatArray | None = None
+    gap: float = 0.0
 
     def __post_init__(self) -> None:
         m = np.asarray(self.masses, dtype=float)
@@ -107,6 +113,8 @@ class ChainModel:
             raise ValueError(f"rstar must hold {m.size - 1} positive values, got shape {r.shape}")
         if not self.T > 0:
             raise ValueError(f"pulse duration T must be > 0, got {self.T}")
+        if not self.gap >= 0:
+            raise ValueError(f"gap must be >= 0, got {self.gap}")
         object.__setattr__(self, "masses", m)
         object.__setattr__(self, "rstar", r)
         if self.v0 is not None:
@@ -119,7 +127,9 @@ class ChainModel:
     def from_scene(cls, scene: ChainScene) -> ChainModel:
         """The chain of a :class:`~granwave.scene.ChainScene` (as ``inputs/chain.in`` builds it).
 
-        Masses are ``4/3 pi R^3 rho`` (``atom_style sphere`` with ``set density``).
+        Masses are ``4/3 pi R^3 rho`` (``atom_style sphere`` with ``set density``); the initial
+        gap is ``gap_rel * 2 R`` with the default ``gap_rel`` of ``inputs/chain.in``, which a
+        scene does not set (:func:`chain_gap_rel`).
         """
         r = np.asarray(scene.radii(), dtype=float)
         mat = scene.material
@@ -127,7 +137,7 @@ class ChainModel:
                          pag_form=scene.pag_form)
         return cls(masses=4.0 / 3.0 * math.pi * r**3 * mat.rho,
                    rstar=r[:-1] * r[1:] / (r[:-1] + r[1:]), law=law,
-                   P=scene.amplitude, T=scene.T)
+                   P=scene.amplitude, T=scene.T, gap=chain_gap_rel() * 2.0 * scene.radius)
 
     @property
     def n_beads(self) -> int:
@@ -177,6 +187,17 @@ class ChainModel:
             d = self.law.dissipation(1.0, am / r) * r**3
         yielded = am > self.law.alpha_y(1.0) * r
         return np.where(yielded, d, 0.0)
+
+
+def chain_gap_rel() -> float:
+    """Default initial gap of ``inputs/chain.in`` between neighbours, in diameters of bead 1.
+
+    Read from the input's ``variable gap_rel index ...`` line (0 if it has none: beads
+    just touching).
+    """
+    text = Path(input_path("chain.in")).read_text()
+    found = re.search(r"^variable\s+gap_rel\s+index\s+(\S+)", text, re.MULTILINE)
+    return float(found.group(1)) if found else 0.0
 
 
 def peak_force(law: ContactLaw, rstar: float, alpha_max: float) -> float:
@@ -447,7 +468,7 @@ def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
         up = ~loading & (y[sl_a] > alpha_max)
         loading[up] = True
 
-    y = np.concatenate([np.zeros(nc), v0, [0.0]])
+    y = np.concatenate([np.full(nc, -model.gap), v0, [0.0]])
     pulse_on = model.P != 0.0
     ts: list[float] = [0.0]
     ys: list[FloatArray] = [y]
