@@ -68,20 +68,12 @@ double *FixGranEPHistory::find(int i, tagint partner) const
 }
 
 /* ----------------------------------------------------------------------
-   new zeroed record of atom i for partner ID. A full table first drops the
-   records of contacts that never yielded (Hertz, nothing to remember); a
-   table full of yielded contacts is an error.
+   new zeroed record of atom i for partner ID; a full table is an error
+   (records exist only for contacts that yielded: none may be dropped)
 ------------------------------------------------------------------------- */
 
 double *FixGranEPHistory::insert(int i, tagint partner)
 {
-  if (npartner[i] == max_contacts) {
-    double *rec = records[i];
-    for (int k = 0; k < npartner[i];) {
-      if (rec[k * NSLOT + ALPHA_R] <= 0.0) remove(i, rec + k * NSLOT);
-      else k++;
-    }
-  }
   if (npartner[i] == max_contacts)
     error->one(FLERR,
                "Pair gran/ep: atom {} would remember more than {} contacts; raise the "
@@ -91,16 +83,6 @@ double *FixGranEPHistory::insert(int i, tagint partner)
   for (int s = 0; s < NSLOT; s++) rec[s] = 0.0;
   rec[PARTNER] = static_cast<double>(partner);
   return rec;
-}
-
-/* ----------------------------------------------------------------------
-   drop one record of atom i (the last record takes its place)
-------------------------------------------------------------------------- */
-
-void FixGranEPHistory::remove(int i, double *rec)
-{
-  double *last = records[i] + NSLOT * (--npartner[i]);
-  if (rec != last) std::memcpy(rec, last, NSLOT * sizeof(double));
 }
 
 /* ---------------------------------------------------------------------- */

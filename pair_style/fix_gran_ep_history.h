@@ -24,7 +24,6 @@ class FixGranEPHistory : public Fix {
 
   double *find(int i, tagint partner) const;
   double *insert(int i, tagint partner);
-  void remove(int i, double *record);
   int count(int i) const { return npartner[i]; }
   double *record(int i, int k) const { return records[i] + k * NSLOT; }
   int capacity() const { return max_contacts; }

@@ -140,11 +140,12 @@ void PairGranEP::compute(int eflag, int vflag)
 
       double force, energy = 0.0;
       double slope_n = 1.5, slope_from = 0.0;    // stiffness ~ n F / (alpha - alpha_R)
-      if (law.elastic()) {
+      double *rec = law.elastic() ? nullptr : history->find(i, tag[j]);
+      if (!rec && (law.elastic() || alpha <= law.alpha_y(rstar))) {
+        // Hertz, and no record: a contact is remembered only once it yields
         force = law.loading_force(rstar, alpha);
         if (eflag) energy = 0.4 * force * alpha;
       } else {
-        double *rec = history->find(i, tag[j]);
         if (!store) {
           if (rec) std::memcpy(scratch, rec, sizeof(scratch));
           else std::memset(scratch, 0, sizeof(scratch));
@@ -596,14 +597,12 @@ double PairGranEP::single(int i, int j, int itype, int jtype, double rsq, double
   const ContactLaw &law = laws[itype][jtype];
 
   double rec[FixGranEPHistory::NSLOT] = {0.0};
-  if (history && !law.elastic()) {
-    const double *stored = history->find(i, atom->tag[j]);
-    if (stored) std::memcpy(rec, stored, sizeof(rec));
-  }
+  const double *stored = (history && !law.elastic()) ? history->find(i, atom->tag[j]) : nullptr;
+  if (stored) std::memcpy(rec, stored, sizeof(rec));
 
   double force = 0.0, energy = 0.0;
   if (alpha > 0.0) {
-    if (law.elastic()) {
+    if (!stored && (law.elastic() || alpha <= law.alpha_y(rstar))) {
       force = law.loading_force(rstar, alpha);
       energy = 0.4 * force * alpha;
       rec[Slot::ALPHA_MAX] = alpha;

@@ -1,6 +1,6 @@
 """What the contact history keeps, and for how long (docs/pair_gran_ep.md, "Separation
-policy"): yielded contacts are kept however far their beads drift; records of contacts that
-never yielded carry no physics and give way when an atom's table is full."""
+policy"): yielded contacts are kept however far their beads drift; contacts that never yielded
+are Hertz and get no record at all."""
 
 from __future__ import annotations
 
@@ -38,9 +38,9 @@ def run_to_end(lmp: Any, v: float) -> None:
     lmp.command(f"run {round((2 * GAP / v + 250e-6) / 2e-9)}")
 
 
-def test_elastic_records_give_way(lammps_factory: Factory) -> None:
-    """max_contacts 1 suffices for sequential elastic contacts: the first record (Hertz,
-    never yielded) is dropped when bead 2 meets bead 3, and the motion is unchanged."""
+def test_elastic_contacts_need_no_record(lammps_factory: Factory) -> None:
+    """max_contacts 1 suffices for a bead with two elastic contacts: neither is recorded (both
+    are Hertz), and the motion is the same as with room for 12."""
     v = 0.02  # Hertz overlap 0.56 um < alpha_y = 1.14 um: elastic
     runs = {}
     for cap in (1, 12):
@@ -49,7 +49,7 @@ def test_elastic_records_give_way(lammps_factory: Factory) -> None:
         run_to_end(lmp, v)
         runs[cap] = (lmp.extract_variable("v3"), lmp.extract_variable("dis"))
     assert runs[1][0] > 0.5 * v  # the momentum went down the chain
-    assert runs[1] == runs[12]   # bit for bit: the dropped records held nothing the force used
+    assert runs[1] == runs[12]   # bit for bit
     assert runs[1][1] == 0.0
 
 
