@@ -37,7 +37,7 @@ def test_hertz_chain_conserves_energy() -> None:
     ref = solve_scene(scene, rtol=1e-12)
     assert ref.work[-1] > 0.0
     assert np.all(ref.dissipated() == 0.0)
-    # measured 1.9e-11 at rtol 1e-12 (the Hertz energy 2/5 F alpha is exact, so this is the
+    # measured 2e-11 at rtol 1e-12 (the Hertz energy 2/5 F alpha is exact, so this is the
     # integrator's global error); 1e-9 is the bound the issue asks for
     assert ref.energy_closure() < 1e-9
 
@@ -147,11 +147,12 @@ def test_agrees_with_lammps_at_small_dt(tmp_path: Path, pag_form: str) -> None:
     assert err.max() < 1e-6
     arrival = np.array([crossing_time(res.times, res.forces[:, j], 0.01 * peaks[j])
                         for j in range(12)])
-    # measured 5-6 ps of arrivals at 3-130 us
-    assert np.max(np.abs(arrival - ref.arrival_times()[:12])) < 0.1e-9
+    # measured 0.8-0.9 ps of arrivals at 3-130 us (cubic interpolation of 100 ns samples)
+    assert np.max(np.abs(arrival - ref.arrival_times()[:12])) < 10e-12
     history = ref.forces_at(res.times)
     # measured 3e-7 (printed) and 1.1e-7 of the largest force, over all 30 contacts
     assert np.max(np.abs(history - res.forces)) < 2e-6 * ref.peak_forces().max()
-    # the reference closes its energy balance far better than LAMMPS (measured 6e-10 vs 1e-7)
+    # the reference closes its energy balance far better than LAMMPS (measured 1e-10 and 7e-10,
+    # against 1e-7 and 2.5e-8)
     assert ref.energy_closure(every=5) < 1e-8
     assert res.energy_closure() < 1e-6
