@@ -571,7 +571,9 @@ def alpha_max_from_dump(dump: str | Path, n_contacts: int) -> FloatArray:
     The largest ``alpha_max`` (column p2, ``c_contact[2]`` in ``inputs/chain.in``) over the
     frames, contact k (0-based) joining beads k+1 and k+2. LAMMPS updates ``alpha_max`` at every
     step, so with :func:`peak_force` this gives the peak force over every step of the run,
-    however sparse the frames.
+    however sparse the frames, for every contact that has yielded. (A contact that never
+    yielded has no record in the pair style, which then reports its current overlap: the
+    result is the largest overlap over the frames only.)
     """
     am = np.zeros(n_contacts)
     for frame in read_local(dump):
