@@ -8,7 +8,7 @@ SOURCES := pyproject.toml CMakeLists.txt $(wildcard cmake/*.py pair_style/* pysc
 
 $(VENV)/.installed: $(SOURCES)
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet ".[test,plot]"
+	$(PY) -m pip install --quiet ".[test]"
 	touch $@
 
 ## demo: set up, run the elastic and elasto-plastic chain and write figures to out/demo

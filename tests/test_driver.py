@@ -93,3 +93,27 @@ def test_unresolved_pulse_warns() -> None:
     """A time step that leaves fewer than 20 steps per pulse is flagged when the scene is made."""
     with pytest.warns(UserWarning, match="resolves the pulse T = 1e-05 s with only 10 steps"):
         ChainScene(T=10e-6, dt=1e-6)
+
+
+def test_target_error_picks_the_time_step() -> None:
+    """A scene with a target accuracy takes its step from granwave.timestep (the study's rule):
+    for the paper's 10 us pulse at 1e-3 that is more than 20x the paper's 5 ns."""
+    from granwave.timestep import suggest_timestep
+
+    scene = ChainScene(target_error=1e-3)
+    assert scene.dt == suggest_timestep(scene, 1e-3)
+    assert scene.dt >= 20 * 5e-9
+    assert ChainScene().dt == 5e-9  # no target: the paper's step
+    assert ChainScene.from_dict(scene.to_dict()) == scene
+    with pytest.raises(ValueError, match="contradictory time step"):
+        ChainScene(target_error=1e-3, dt=5e-9)
+    with pytest.raises(ValueError, match="target_error must be in"):
+        ChainScene(target_error=2.0)
+
+
+def test_lammps_warnings_reach_python(tmp_path: Path) -> None:
+    """A contact too stiff for the step warns in LAMMPS' log; the driver passes it on."""
+    scene = ChainScene(n_beads=10, model="hertz", dt=2e-6, T=60e-6, t_end=200e-6,
+                       sample_every=5, thermo_every=10)
+    with pytest.warns(RuntimeWarning, match="LAMMPS WARNING: Pair gran/ep: the contact"):
+        driver.run_scene(scene, tmp_path)

@@ -6,6 +6,7 @@ in chunks (for progress output) and reads back the thermo log and the per-contac
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -157,7 +158,17 @@ def run_scene(
         version = int(lmp.version())
     finally:
         lmp.close()
+    _pass_on_warnings(work / "log.lammps")
     return _collect(scene, work, version)
+
+
+def _pass_on_warnings(log: Path) -> None:
+    """Re-issue LAMMPS' warnings (written only to the log in-process) as Python warnings."""
+    seen: set[str] = set()
+    for line in log.read_text().splitlines():
+        if line.startswith("WARNING:") and line not in seen:
+            seen.add(line)
+            warnings.warn(f"LAMMPS {line}", RuntimeWarning, stacklevel=3)
 
 
 def _collect(scene: ChainScene, work: Path, version: int) -> ChainResult:

@@ -11,6 +11,9 @@ MODELS = ("pag", "thornton", "hertz")
 PAG_FORMS = ("printed", "continuous")
 PROFILES = ("uniform", "alternating", "tapered")
 
+# the paper's time step (Sect. 3.1)
+PAPER_TIMESTEP = 5e-9
+
 # fewest time steps per pulse before a warning (as fix halfsine's)
 MIN_PULSE_STEPS = 20.0
 
@@ -72,8 +75,14 @@ class ChainScene:
         Contact model and PAG form, as in ``pair_style gran/ep``.
     P, T, impulse : float
         Pulse amplitude (N), duration (s) and impulse (N s).
-    dt, t_end : float
-        Time step and simulated time (s).
+    dt : float, optional
+        Time step (s). Default: the paper's 5 ns, or, with ``target_error``, the step
+        :func:`granwave.timestep.suggest_timestep` picks for it.
+    t_end : float
+        Simulated time (s).
+    target_error : float, optional
+        Largest relative peak-force error wanted (e.g. 1e-3); the time step follows from it.
+        Giving a ``dt`` that differs from the suggested one is a contradiction and an error.
     sample_every : int
         Steps between per-contact samples (dump local); 0 for none.
     thermo_every : int
@@ -91,10 +100,11 @@ class ChainScene:
     P: float | None = 20e3
     T: float = 10e-6
     impulse: float | None = None
-    dt: float = 5e-9
+    dt: float | None = None
     t_end: float = 200e-6
     sample_every: int = 20
     thermo_every: int = 1000
+    target_error: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.n_beads, int) or self.n_beads < 2:
@@ -126,6 +136,8 @@ class ChainScene:
                     f"contradictory load: P = {self.P} N and T = {self.T} s give an impulse of "
                     f"{implied} N s, not impulse = {self.impulse} N s; give P or impulse"
                 )
+        self._resolve_timestep()
+        assert self.dt is not None
         if not self.dt > 0:
             raise ValueError(f"time step dt must be > 0, got {self.dt}")
         if not self.t_end > self.dt:
@@ -142,6 +154,23 @@ class ChainScene:
             if not isinstance(value, int) or value < (0 if name == "sample_every" else 1):
                 raise ValueError(f"{name} must be an integer >= "
                                  f"{0 if name == 'sample_every' else 1}, got {value!r}")
+
+    def _resolve_timestep(self) -> None:
+        """Fill in dt: the paper's 5 ns, or the step suggested for ``target_error``."""
+        if self.target_error is None:
+            if self.dt is None:
+                object.__setattr__(self, "dt", PAPER_TIMESTEP)
+            return
+        from granwave.timestep import suggest_timestep  # noqa: PLC0415 (imports this module)
+
+        suggested = suggest_timestep(self, self.target_error)
+        if self.dt is None:
+            object.__setattr__(self, "dt", suggested)
+        elif self.dt != suggested:
+            raise ValueError(
+                f"contradictory time step: dt = {self.dt} s, but target_error = "
+                f"{self.target_error} asks for dt = {suggested} s; give one of them"
+            )
 
     @property
     def amplitude(self) -> float:
