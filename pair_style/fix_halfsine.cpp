@@ -9,6 +9,7 @@
 #include "error.h"
 #include "update.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -57,23 +58,20 @@ int FixHalfSine::setmask()
 }
 
 /* ----------------------------------------------------------------------
-   warn when the time step cannot resolve the pulse: with n = T/dt steps the
-   impulse actually delivered (the trapezoidal sum of the force) is short by
-   about pi^2/(12 n^2) relative: 2e-3 for 20 steps, 3 % for 5
+   warn when the time step cannot resolve the pulse's shape (its impulse is
+   exact whatever the step)
 ------------------------------------------------------------------------- */
 
 void FixHalfSine::init()
 {
   const double steps = duration / update->dt;
-  if (steps < MIN_PULSE_STEPS && comm->me == 0) {
-    const double x = M_PI / (2.0 * steps);
-    const double shortfall = steps >= 1.0 ? 1.0 - x / std::tan(x) : 1.0;
+  if (steps < MIN_PULSE_STEPS && comm->me == 0)
     error->warning(FLERR,
-                   "Fix halfsine: the pulse lasts {:.3g} time steps (T = {}, dt = {}); the "
-                   "impulse delivered differs from 2PT/pi by about {:.2g} %. Use at least {} "
-                   "steps per pulse",
-                   steps, duration, update->dt, 100.0 * shortfall, MIN_PULSE_STEPS);
-  }
+                   "Fix halfsine: the pulse lasts {:.3g} time steps (T = {}, dt = {}): its "
+                   "impulse 2PT/pi is applied exactly, but its shape only as {} step averages; "
+                   "use at least {} steps per pulse to resolve it",
+                   steps, duration, update->dt, static_cast<int>(std::ceil(steps)) + 1,
+                   MIN_PULSE_STEPS);
 }
 
 /* ----------------------------------------------------------------------
@@ -90,13 +88,32 @@ void FixHalfSine::setup(int vflag)
 
 void FixHalfSine::post_force(int /*vflag*/)
 {
-  const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  force_now = (t >= 0.0 && t <= duration) ? amplitude * std::sin(M_PI * t / duration) : 0.0;
+  const double dt = update->dt;
+  const double t = update->atime + (update->ntimestep - update->atimestep) * dt;
+  // velocity Verlet applies the force of step n for dt (half before, half after t_n), the
+  // force of t = 0 only for dt/2: the pulse's mean over that window makes the impulse exact
+  force_now = (t > 0.0) ? pulse_mean(t - 0.5 * dt, t + 0.5 * dt) : pulse_mean(0.0, 0.5 * dt);
   if (force_now == 0.0) return;
   double **f = atom->f;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++)
     if (mask[i] & groupbit) f[i][dim] += force_now;
+}
+
+/* ----------------------------------------------------------------------
+   mean of P sin(pi t/T) over [a, b] clipped to the pulse [0, T], written as
+   2P/(w (b-a)) sin(w (a+b)/2) sin(w (b'-a')/2) so that it is as well
+   conditioned as sin(w t) itself (no difference of nearly equal cosines)
+------------------------------------------------------------------------- */
+
+double FixHalfSine::pulse_mean(double a, double b) const
+{
+  const double width = b - a;
+  const double lo = std::max(a, 0.0), hi = std::min(b, duration);
+  if (hi <= lo) return 0.0;
+  const double w = M_PI / duration;
+  const double mid = (lo == a && hi == b) ? 0.5 * (a + b) : 0.5 * (lo + hi);
+  return 2.0 * amplitude / (w * width) * std::sin(w * mid) * std::sin(0.5 * w * (hi - lo));
 }
 
 /* ----------------------------------------------------------------------

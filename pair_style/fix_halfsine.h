@@ -32,6 +32,7 @@ class FixHalfSine : public Fix {
   double work_here;              // work done on owned atoms so far (trapezoidal rule)
 
   double local_power() const;
+  double pulse_mean(double a, double b) const;
 };
 
 }    // namespace LAMMPS_NS

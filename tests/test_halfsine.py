@@ -37,11 +37,11 @@ def test_work_on_a_free_bead(lammps_factory: Callable[..., Any]) -> None:
     work = lmp.extract_fix("pulse", 0, 0)
     ke = lmp.extract_compute("ke", 0, 0)
     exact = 2 * P**2 * T**2 / (math.pi**2 * MASS)
-    # velocity Verlet integrates a smooth force: O((dt/T)^2) = 2.5e-7; the trapezoidal work
-    # is exact up to the same order, and equals the kinetic energy it produced
-    assert ke == pytest.approx(exact, rel=1e-6)
+    # the step means of the pulse deliver its impulse exactly, so v(T) is exact to rounding;
+    # the trapezoidal work is exact to O((dt/T)^2) = 2.5e-7 and equals the kinetic energy
+    assert lmp.extract_variable("vx") == pytest.approx(2 * P * T / (math.pi * MASS), rel=1e-12)
+    assert ke == pytest.approx(exact, rel=1e-12)
     assert work == pytest.approx(ke, rel=1e-6)
-    assert lmp.extract_variable("vx") == pytest.approx(2 * P * T / (math.pi * MASS), rel=1e-6)
 
 
 def test_direction_keyword(lammps_factory: Callable[..., Any]) -> None:
@@ -67,8 +67,11 @@ def test_work_survives_restart(tmp_path: Path, lammps_factory: Callable[..., Any
     second.command("run 2000")
     whole = lammps_factory()
     whole.commands_string(free_bead(steps=3000))
-    # the continued run repeats the uninterrupted one bit for bit
-    assert second.extract_fix("pulse", 0, 0) == whole.extract_fix("pulse", 0, 0)
+    # the continued run repeats the uninterrupted one up to rounding: LAMMPS re-expresses the
+    # time t = atime + (step - atimestep) dt at each run boundary, which can move t by an ulp,
+    # and the step means of the pulse carry that into the last digits (measured 5e-16)
+    assert second.extract_fix("pulse", 0, 0) == pytest.approx(whole.extract_fix("pulse", 0, 0),
+                                                              rel=1e-13)
 
 
 def test_work_summed_over_ranks(tmp_path: Path) -> None:
@@ -103,16 +106,23 @@ def test_bad_arguments(lammps_factory: Callable[..., Any], args: str, message: s
         lmp.command(f"fix pulse all halfsine {args}")
 
 
+def test_short_pulse_impulse_is_exact(lammps_factory: Callable[..., Any]) -> None:
+    """Even a pulse of 2.5 steps gives the free bead exactly the impulse 2PT/pi."""
+    lmp = lammps_factory()
+    lmp.commands_string("atom_modify map array\n" + free_bead(steps=10).replace(
+        f"timestep {DT}", f"timestep {T / 2.5}"))
+    assert lmp.extract_variable("vx") == pytest.approx(2 * P * T / (math.pi * MASS), rel=1e-12)
+
+
 def test_short_pulse_warns(tmp_path: Path) -> None:
-    """A pulse of fewer than 20 steps gets one warning that quantifies the impulse error."""
+    """A pulse of fewer than 20 steps gets one warning (its shape is coarse; its impulse exact)."""
     script = tmp_path / "short.in"
     script.write_text(free_bead(steps=10).replace(f"timestep {DT}", f"timestep {T / 10}"))
     proc = run_lmp(script, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout[-1500:]
     warnings = [line for line in proc.stdout.splitlines() if "WARNING: Fix halfsine" in line]
     assert len(warnings) == 1
-    # 10 steps: 1 - x cot x with x = pi/20 is 0.82 %
-    assert "lasts 10 time steps" in warnings[0] and "0.82 %" in warnings[0]
+    assert "lasts 10 time steps" in warnings[0] and "applied exactly" in warnings[0]
     ok = tmp_path / "ok.in"
     ok.write_text(free_bead(steps=10))
     assert "WARNING: Fix halfsine" not in run_lmp(ok, cwd=tmp_path).stdout

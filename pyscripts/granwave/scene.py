@@ -145,8 +145,8 @@ class ChainScene:
         if self.T / self.dt < MIN_PULSE_STEPS:
             warnings.warn(
                 f"the time step dt = {self.dt} s resolves the pulse T = {self.T} s with only "
-                f"{self.T / self.dt:.3g} steps (fewer than {MIN_PULSE_STEPS:.0f}): the impulse "
-                "delivered will be off by about pi^2/(12 n^2); use a smaller dt",
+                f"{self.T / self.dt:.3g} steps (fewer than {MIN_PULSE_STEPS:.0f}): its impulse "
+                "is applied exactly, but its shape coarsely; use a smaller dt or target_error",
                 stacklevel=3,
             )
         for name in ("sample_every", "thermo_every"):
