@@ -32,14 +32,15 @@ static const char *const MODEL_NAMES[] = {"pag", "thornton", "hertz"};
 // consistent mechanical unit systems, where pressure = force / area
 static const char *const UNIT_STYLES[] = {"si", "cgs", "micro", "nano", "lj"};
 
+// defaults of the pair_style keywords
 static constexpr int DEFAULT_MAX_CONTACTS = 12;
+static constexpr double DEFAULT_WARN_OVERLAP = 0.2;
+static constexpr double DEFAULT_MAX_OVERLAP = 1.0;
 
 // omega dt of the stiffest contact: warn beyond 0.3 (fewer than ~20 steps per oscillation
 // period, energy errors of order 1e-3), stop beyond 2 (velocity Verlet is unstable)
 static constexpr double WARN_OMEGA_DT = 0.3;
 static constexpr double MAX_OMEGA_DT = 2.0;
-static constexpr double DEFAULT_WARN_OVERLAP = 0.2;
-static constexpr double DEFAULT_MAX_OVERLAP = 1.0;
 
 enum SingleExtra { P_ALPHA = 0, P_ALPHA_MAX, P_FORCE, P_DISSIPATED, P_ALPHA_R, NEXTRA_SINGLE };
 
@@ -48,8 +49,9 @@ enum SingleExtra { P_ALPHA = 0, P_ALPHA_MAX, P_FORCE, P_DISSIPATED, P_ALPHA_R, N
 PairGranEP::PairGranEP(LAMMPS *lmp) :
     Pair(lmp), e_mod(nullptr), nu(nullptr), sigma_y(nullptr), estar(nullptr), model(nullptr),
     maxrad(nullptr), laws(nullptr), pag_form(GranWave::PagForm::PRINTED),
-    thornton_pressure(GranWave::ThorntonPressure::P_Y), max_contacts(12), warn_overlap(0.2),
-    max_overlap(1.0), history(nullptr), created_history(0), warned_overlap(0), warned_mixing(0), warned_timestep(0),
+    thornton_pressure(GranWave::ThorntonPressure::P_Y), max_contacts(DEFAULT_MAX_CONTACTS),
+    warn_overlap(DEFAULT_WARN_OVERLAP), max_overlap(DEFAULT_MAX_OVERLAP), history(nullptr),
+    created_history(0), warned_overlap(0), warned_mixing(0), warned_timestep(0),
     worst_overlap{0.0, 0, 0}
 {
   single_enable = 1;
