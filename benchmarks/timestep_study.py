@@ -50,7 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from granwave.driver import ChainResult, run_scene
-from granwave.dumps import read_local
+from granwave.dumps import chain_contact_values, read_local
 from granwave.plugin import input_path
 from granwave.reference import (
     ChainModel,
@@ -284,17 +284,13 @@ def run_exact_impulse(scene: ChainScene, ref: Reference, work: Path, pulse: str)
         return row
     finally:
         lmp.close()
-    frames = []
-    for frame in read_local(out / "contacts.dump"):
-        frames.append(frame)
+    frames = list(read_local(out / "contacts.dump"))
     n = scene.n_beads - 1
     forces = np.zeros((len(frames), n))
     for r_, frame in enumerate(frames):
         if frame.data.size:
-            i1, i2 = frame.column("c_pid[1]"), frame.column("c_pid[2]")
-            adj = np.abs(i1 - i2) == 1
-            forces[r_, np.minimum(i1, i2)[adj].astype(int) - 1] = frame.column(
-                "c_contact[3]")[adj]
+            k, force = chain_contact_values(frame, "force")
+            forces[r_, k] = force
     times = np.array([f.step for f in frames], dtype=float) * dt
     am = alpha_max_from_dump(out / "contacts.dump", n)
     compare(row, scene, ref, am, times, forces, None, None)

@@ -14,14 +14,11 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from granwave.dumps import read_local
+from granwave.dumps import chain_contact_values, read_local
 from granwave.logs import parse_thermo
 from granwave.plugin import input_path
 from granwave.runtime import new_lammps
 from granwave.scene import ChainScene
-
-# columns of the contacts dump written by inputs/chain.in
-_ID1, _ID2, _FORCE, _DISSIPATED = "c_pid[1]", "c_pid[2]", "c_contact[3]", "c_contact[4]"
 
 
 @dataclass
@@ -182,11 +179,11 @@ def _collect(scene: ChainScene, work: Path, version: int) -> ChainResult:
     for row, frame in enumerate(frames):
         if frame.data.size == 0:
             continue
-        k = np.minimum(frame.column(_ID1), frame.column(_ID2)).astype(int) - 1
-        adjacent = np.abs(frame.column(_ID1) - frame.column(_ID2)) == 1
-        forces[row, k[adjacent]] = frame.column(_FORCE)[adjacent]
+        k, force = chain_contact_values(frame, "force")
+        forces[row, k] = force
         # dissipation changes only while touching, so its last value seen is final
-        dissipated[k[adjacent]] = frame.column(_DISSIPATED)[adjacent]
+        k, lost = chain_contact_values(frame, "dissipated")
+        dissipated[k] = lost
     times = np.array([f.step for f in frames], dtype=float) * scene.dt
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
     return ChainResult(scene, times, forces, dissipated, contact_positions(scene.radii()),

@@ -88,3 +88,47 @@ def read_local(path: str | Path) -> Iterator[LocalFrame]:
                 np.loadtxt(text, ndmin=2) if rows else np.empty((0, len(columns)), dtype=float)
             )
             yield LocalFrame(step, columns, data)
+
+
+# what inputs/chain.in writes per contact (compute pair/local p1..p5 of pair gran/ep)
+CHAIN_CONTACT_COLUMNS = {
+    "alpha": "c_contact[1]",
+    "alpha_max": "c_contact[2]",
+    "force": "c_contact[3]",
+    "dissipated": "c_contact[4]",
+    "alpha_r": "c_contact[5]",
+}
+
+
+def chain_contact_values(
+    frame: LocalFrame, quantity: str
+) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """One per-contact quantity of a chain dump (``inputs/chain.in``), by contact index.
+
+    Parameters
+    ----------
+    frame : LocalFrame
+        A snapshot of ``contacts.dump``.
+    quantity : {"alpha", "alpha_max", "force", "dissipated", "alpha_r"}
+        Which value of ``pair gran/ep``'s ``single()`` (p1..p5).
+
+    Returns
+    -------
+    k : ndarray of int
+        0-based contact index of each row between adjacent beads (contact k joins beads k+1
+        and k+2); rows of non-adjacent pairs are left out.
+    values : ndarray
+        The quantity on those rows.
+
+    Raises
+    ------
+    KeyError
+        For an unknown quantity, or a dump without the chain's columns.
+    """
+    if quantity not in CHAIN_CONTACT_COLUMNS:
+        raise KeyError(f"unknown quantity {quantity!r}: expected one of "
+                       f"{sorted(CHAIN_CONTACT_COLUMNS)}")
+    i1, i2 = frame.column("c_pid[1]"), frame.column("c_pid[2]")
+    adjacent = np.abs(i1 - i2) == 1
+    k = np.minimum(i1, i2)[adjacent].astype(np.int64) - 1
+    return k, frame.column(CHAIN_CONTACT_COLUMNS[quantity])[adjacent]

@@ -61,7 +61,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
-from granwave.dumps import read_local
+from granwave.dumps import chain_contact_values, read_local
 from granwave.law import ContactLaw
 from granwave.plugin import input_path
 from granwave.scene import ChainScene
@@ -579,10 +579,8 @@ def alpha_max_from_dump(dump: str | Path, n_contacts: int) -> FloatArray:
     for frame in read_local(dump):
         if frame.data.size == 0:
             continue
-        i1, i2 = frame.column("c_pid[1]"), frame.column("c_pid[2]")
-        adjacent = np.abs(i1 - i2) == 1
-        k = np.minimum(i1, i2)[adjacent].astype(int) - 1
-        np.maximum.at(am, k, frame.column("c_contact[2]")[adjacent])
+        k, alpha_max = chain_contact_values(frame, "alpha_max")
+        np.maximum.at(am, k, alpha_max)
     return am
 
 
