@@ -177,7 +177,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _chain(args: argparse.Namespace) -> int:
-    from granwave.driver import run_scene
+    from granwave.driver import run_with_progress
     from granwave.scene import ChainScene
 
     load = {"impulse": args.impulse, "P": None} if args.impulse else {"P": args.P or 20e3}
@@ -189,7 +189,7 @@ def _chain(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     start = time.perf_counter()
-    result = run_scene(scene, args.out / "lammps")
+    result = run_with_progress(scene, args.out / "lammps", f"chain, {scene.n_beads} beads")
     wall = time.perf_counter() - start
     summary = {
         "scene": scene.to_dict(),

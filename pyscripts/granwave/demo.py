@@ -13,20 +13,9 @@ import json
 import time
 from pathlib import Path
 
-from tqdm import tqdm
-
 from granwave import figures
-from granwave.driver import ChainResult, run_scene
+from granwave.driver import ChainResult, run_with_progress
 from granwave.scene import ChainScene
-
-
-def run_with_progress(scene: ChainScene, workdir: Path, label: str) -> ChainResult:
-    """Run one scene with a progress bar over its time steps."""
-    with tqdm(total=scene.steps, desc=label, unit="step", unit_scale=True) as bar:
-        def advance(done: int, _total: int) -> None:
-            bar.update(done - bar.n)
-
-        return run_scene(scene, workdir, progress=advance)
 
 
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+from tqdm import tqdm
 
 from granwave.dumps import chain_contact_values, read_local
 from granwave.logs import parse_thermo
@@ -157,6 +158,16 @@ def run_scene(
         lmp.close()
     _pass_on_warnings(work / "log.lammps")
     return _collect(scene, work, version)
+
+
+def run_with_progress(scene: ChainScene, workdir: str | Path, label: str) -> ChainResult:
+    """:func:`run_scene` with a progress bar over the time steps (on stderr, terminals only)."""
+    with tqdm(total=scene.steps, desc=label, unit="step", unit_scale=True,
+              disable=None) as bar:
+        def advance(done: int, _total: int) -> None:
+            bar.update(done - bar.n)
+
+        return run_scene(scene, workdir, progress=advance)
 
 
 def _pass_on_warnings(log: Path) -> None:
