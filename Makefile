@@ -2,7 +2,7 @@
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
-SOURCES := pyproject.toml CMakeLists.txt $(wildcard cmake/*.py pair_style/* pyscripts/granwave/*.py inputs/*.in)
+SOURCES := pyproject.toml CMakeLists.txt $(wildcard cmake/*.py pair_style/* pyscripts/granwave/*.py pyscripts/granwave/*/*.py inputs/*.in)
 
 .PHONY: demo test lint clean
 

@@ -354,8 +354,11 @@ def snapshot_runner(workdir: Path) -> Runner:
     FileNotFoundError
         If the lammps wheel, its ``lmp`` or the granwave plugin is missing.
     """
-    from granwave.plugin import PLUGIN_NAME, library_path  # noqa: PLC0415
-    from granwave.runtime import mpi_library  # noqa: PLC0415
+    from granwave.core.plugin import (  # noqa: PLC0415
+        PLUGIN_NAME,
+        library_path,
+        mpi_library,  # noqa: PLC0415
+    )
 
     spec = importlib.util.find_spec("lammps")
     if spec is None or not spec.submodule_search_locations:

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from granwave.logs import parse_thermo
-from granwave.runtime import new_lammps
+from granwave.core.logs import parse_thermo
+from granwave.core.runtime import new_lammps
 
 R, RHO, E, NU = 4.7625e-3, 8500.0, 115e9, 0.30
 

@@ -18,7 +18,7 @@ from scipy.integrate import quad
 from scipy.optimize import brentq, minimize_scalar
 from scipy.special import gamma, gammaincc
 
-from granwave.law import ContactLaw
+from granwave.core.law import ContactLaw
 
 # brass of the paper (Sects. 2.1, 3.2)
 E_MOD, NU, SIGMA_Y, RHO = 115e9, 0.30, 550e6, 8500.0

@@ -49,10 +49,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from granwave.driver import ChainResult, run_scene
-from granwave.dumps import chain_contact_values, read_local
-from granwave.plugin import input_path
-from granwave.reference import (
+from granwave.chain import ChainResult, run_scene
+from granwave.chain.reference import (
     ChainModel,
     ReferenceResult,
     alpha_max_from_dump,
@@ -61,12 +59,14 @@ from granwave.reference import (
     peak_force,
     solve_scene,
 )
-from granwave.runtime import new_lammps
-from granwave.scene import ChainScene
-from granwave.timestep import A as RULE_A
-from granwave.timestep import B as RULE_B
-from granwave.timestep import C as RULE_C
-from granwave.timestep import contact_time, expected_peak_force, suggest_timestep
+from granwave.chain.scene import ChainScene
+from granwave.core.dumps import chain_contact_values, read_local
+from granwave.core.plugin import input_path
+from granwave.core.runtime import new_lammps
+from granwave.core.timestep import A as RULE_A
+from granwave.core.timestep import B as RULE_B
+from granwave.core.timestep import C as RULE_C
+from granwave.core.timestep import contact_time, expected_peak_force, suggest_timestep
 
 FloatArray = NDArray[np.float64]
 
@@ -342,7 +342,7 @@ def csv_rows(rows: list[Row], refs: dict[str, Reference]) -> list[list[object]]:
     for r in rows:
         ref = refs[f"{r.pulse}/{r.form}"]
         scene = scene_for(r.pulse, r.form, dt=r.dt)
-        tc = contact_time(scene)
+        tc = contact_time(scene.impact_load())
         out.append([
             r.pulse, r.form, r.variant, f"{r.dt * 1e9:.6g}", r.status,
             *[f"{r.peak_err.get(c, math.nan):.4e}" for c in CONTACTS],
@@ -474,7 +474,7 @@ def fit_rule(rows: list[Row]) -> dict[str, float]:
              and r.form == "printed" and usable(r)]
     if short:
         out["a"] = max(r.all_peak_err / (r.dt / PULSES["short"][1]) ** 2 for r in short)
-    tc = {p: contact_time(scene_for(p)) for p in PULSES}
+    tc = {p: contact_time(scene_for(p).impact_load()) for p in PULSES}
     exact = [r for r in rows if r.variant == "exact impulse" and usable(r)
              and r.dt >= 0.02 * tc[r.pulse]]
     if exact:
@@ -492,7 +492,7 @@ def bound(row: Row, constants: tuple[float, float, float]) -> float:
     """The fitted error model at this run's dt (the jump term for the printed law only)."""
     a, b, c = constants
     scene = scene_for(row.pulse, row.form, dt=row.dt)
-    x, y = row.dt / scene.T, row.dt / contact_time(scene)
+    x, y = row.dt / scene.T, row.dt / contact_time(scene.impact_load())
     exact = row.variant == "exact impulse"
     return (0.0 if exact else a * x**2) + b * y**2 + (c * y if row.form == "printed" else 0.0)
 
@@ -583,9 +583,9 @@ def main(argv: list[str] | None = None) -> int:
     for pulse in PULSES:
         s = scene_for(pulse)
         text += (f"\nsuggest_timestep for the {pulse} pulse at 1e-3: "
-                 f"{suggest_timestep(s, 1e-3) * 1e9:.4g} ns "
-                 f"(expected peak {expected_peak_force(s):.4g} N, "
-                 f"t_c {contact_time(s) * 1e6:.4g} us)\n")
+                 f"{suggest_timestep(s.impact_load(), 1e-3) * 1e9:.4g} ns "
+                 f"(expected peak {expected_peak_force(s.impact_load()):.4g} N, "
+                 f"t_c {contact_time(s.impact_load()) * 1e6:.4g} us)\n")
     text += ("\nfitted error model e <= a (dt/T)^2 + b (dt/t_c)^2 + c dt/t_c (c: printed only): "
              + ", ".join(f"{k} = {v:.3g}" for k, v in rule.items())
              + f"; granwave.timestep uses A = {RULE_A}, B = {RULE_B}, C = {RULE_C}\n")

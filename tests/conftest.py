@@ -12,8 +12,8 @@ from typing import Any
 
 import pytest
 
-from granwave.logs import parse_thermo
-from granwave.runtime import new_lammps
+from granwave.core.logs import parse_thermo
+from granwave.core.runtime import new_lammps
 
 ROOT = Path(__file__).resolve().parents[1]
 INPUTS = ROOT / "inputs"

@@ -13,10 +13,10 @@ import math
 import numpy as np
 import pytest
 
-from granwave import analysis as an
-from granwave.driver import ChainResult, contact_positions
-from granwave.law import ContactLaw
-from granwave.scene import ChainScene
+from granwave.chain.results import ChainResult, contact_positions
+from granwave.chain.scene import ChainScene
+from granwave.core.law import ContactLaw
+from granwave.paper2013 import laws as an
 
 I_BIG, I_SMALL = 0.4 / math.pi, 0.04 / math.pi      # two Table 1 impulses (N s)
 A, B, C, XT = 0.05, 0.07, 0.26, 32.0                 # Eqs. 25-26, transition at contact 8

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granwave.dumps import read_local
+from granwave.core.dumps import read_local
 from tests.conftest import INPUTS, run_lmp, thermo_table
 
 

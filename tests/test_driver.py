@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granwave import driver
-from granwave.dumps import read_local
-from granwave.scene import ChainScene, Material
+from granwave.chain import run as driver
+from granwave.chain.scene import ChainScene
+from granwave.core.dumps import read_local
+from granwave.core.material import Material
 from tests.conftest import INPUTS, run_lmp
 
 
@@ -98,10 +99,10 @@ def test_unresolved_pulse_warns() -> None:
 def test_target_error_picks_the_time_step() -> None:
     """A scene with a target accuracy takes its step from granwave.timestep (the study's rule):
     for the paper's 10 us pulse at 1e-3 that is more than 20x the paper's 5 ns."""
-    from granwave.timestep import suggest_timestep
+    from granwave.core.timestep import suggest_timestep
 
     scene = ChainScene(target_error=1e-3)
-    assert scene.dt == suggest_timestep(scene, 1e-3)
+    assert scene.dt == suggest_timestep(scene.impact_load(), 1e-3)
     assert scene.dt >= 20 * 5e-9
     assert ChainScene().dt == 5e-9  # no target: the paper's step
     assert ChainScene.from_dict(scene.to_dict()) == scene

@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granwave.driver import ChainResult, run_scene
-from granwave.law import ContactLaw
-from granwave.scene import ChainScene, Material
+from granwave.chain import ChainResult, run_scene
+from granwave.chain.scene import ChainScene
+from granwave.core.law import ContactLaw
+from granwave.core.material import Material
 
 
 def finite(result: ChainResult) -> None:

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from granwave import fits, scaling
+from granwave.core import fits
+from granwave.paper2013 import scaling
 
 RNG_SEED = 20131002
 NOISE = 0.02  # 2 % log-normal scatter, about the contact-to-contact scatter of real peak forces

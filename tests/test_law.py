@@ -1,4 +1,4 @@
-"""The C++ contact law (through :mod:`granwave.law`) against the paper's closed forms.
+"""The C++ contact law (through :mod:`granwave.core.law`) against the paper's closed forms.
 
 Every expected value is computed here, from the equations of Pal, Awasthi & Geubelle 2013
 (Sect. 2) and of Thornton 1997, written out independently of ``pair_style/contact_law.h``.
@@ -33,7 +33,7 @@ import pytest
 from numpy.typing import NDArray
 from scipy.integrate import quad
 
-from granwave.law import ContactLaw
+from granwave.core.law import ContactLaw
 
 # the paper's brass (Sects. 2.1 and 3.2): radius 3/16 inch = 4.7625 mm (3/8 inch diameter)
 E_BRASS = 115e9

@@ -7,8 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from granwave.plugin import LAW_LIBRARY, PLUGIN_NAME, input_path, plugin_dir
-from granwave.runtime import mpi_library, new_lammps
+from granwave.core.plugin import LAW_LIBRARY, PLUGIN_NAME, input_path, mpi_library, plugin_dir
+from granwave.core.runtime import new_lammps
 from tests.conftest import INPUTS, run_lmp
 
 
@@ -34,7 +34,7 @@ def test_lmp_lists_plugin(tmp_path: Path) -> None:
 
 def test_python_module_finds_plugin() -> None:
     """Plain ``from lammps import lammps`` finds the plugin (libmpi on LD_LIBRARY_PATH, as the
-    wheel itself needs; granwave.runtime.new_lammps does that for you)."""
+    wheel itself needs; granwave.core.runtime.new_lammps does that for you)."""
     env = dict(os.environ, LD_LIBRARY_PATH=os.path.dirname(mpi_library()))
     code = (
         "from lammps import lammps\n"
@@ -48,7 +48,7 @@ def test_python_module_finds_plugin() -> None:
 
 
 def test_new_lammps_has_style() -> None:
-    """granwave.runtime.new_lammps works without any environment set-up."""
+    """granwave.core.runtime.new_lammps works without any environment set-up."""
     lmp = new_lammps()
     try:
         assert lmp.has_style("pair", "gran/ep")

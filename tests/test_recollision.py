@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from granwave.law import ContactLaw
+from granwave.core.law import ContactLaw
 from tests.conftest import BRASS, INPUTS
 
 R = BRASS["R"]

@@ -1,4 +1,4 @@
-"""The reference chain solution (granwave.reference): conservation, memory, and LAMMPS."""
+"""The reference chain solution (granwave.chain.reference): conservation, memory, and LAMMPS."""
 
 from __future__ import annotations
 
@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from granwave.driver import run_scene
-from granwave.law import ContactLaw
-from granwave.reference import (
+from granwave.chain import run_scene
+from granwave.chain.reference import (
     ChainModel,
     alpha_max_from_dump,
     crossing_time,
@@ -19,7 +18,8 @@ from granwave.reference import (
     solve_chain,
     solve_scene,
 )
-from granwave.scene import ChainScene
+from granwave.chain.scene import ChainScene
+from granwave.core.law import ContactLaw
 from tests.conftest import BRASS
 
 R = BRASS["R"]

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from granwave.runtime import new_lammps
+from granwave.core.runtime import new_lammps
 from tests.chain_helpers import (
     ATOM_COLUMNS,
     CONTACT_COLUMNS,

@@ -16,9 +16,12 @@ import numpy as np
 import pytest
 
 import granwave
-from granwave import driver
-from granwave.scene import ChainScene, Material
-from granwave.sweep import Sweep, run_sweep, scene_key, table1_scenes
+from granwave.chain import run as driver
+from granwave.chain.scene import ChainScene
+from granwave.chain.sweep import CHAIN
+from granwave.core.material import Material
+from granwave.core.store import Sweep, run_sweep, scene_key
+from granwave.paper2013.constants import table1_scenes
 
 # tiny runs (1000 steps of 7 contacts, ~15 ms each) with a few samples and thermo lines
 TINY = ChainScene(n_beads=8, t_end=5e-6, sample_every=50, thermo_every=200)
@@ -49,26 +52,35 @@ def run_files(directory: Path) -> list[str]:
 
 def test_key() -> None:
     """Equal scenes share a key; changing any one parameter changes it."""
-    key = scene_key(TINY)
+    key = scene_key(TINY, CHAIN)
     assert len(key) == 16 and all(c in "0123456789abcdef" for c in key)
-    assert scene_key(ChainScene.from_dict(TINY.to_dict())) == key
+    assert scene_key(ChainScene.from_dict(TINY.to_dict()), CHAIN) == key
     # P = 20000 and 20000.0 compare equal and give the same run
-    assert TINY.with_(P=20000) == TINY and scene_key(TINY.with_(P=20000)) == key
-    changed = [TINY.with_(n_beads=9), TINY.with_(P=20e3 * (1 + 2**-52)), TINY.with_(dt=4e-9),
+    assert TINY.with_(P=20000) == TINY and scene_key(TINY.with_(P=20000), CHAIN) == key
+    changed = [TINY.with_(n_beads=9), TINY.with_(P=20e3 * (1 + 1e-9)), TINY.with_(dt=4e-9),
                TINY.with_(material=Material(sigma_y=551e6)), TINY.with_(pag_form="continuous"),
-               TINY.with_(radius2=TINY.radius)]
-    keys = {scene_key(s) for s in changed}
+               TINY.with_(profile="alternating", radius2=TINY.radius / 2),
+               TINY.with_(profile="tapered", taper=0.9)]
+    keys = {scene_key(s, CHAIN) for s in changed}
     assert len(keys) == len(changed) and key not in keys
+    # one physical run, one key: the load as its impulse, unused radius2 and taper, and the
+    # target_error a step came from do not make another run
+    # (and a load 1 ulp away: keys hold the amplitude to 12 digits, as P and I agree)
+    same = [TINY.with_(P=None, impulse=TINY.total_impulse), TINY.with_(radius2=TINY.radius / 2),
+            TINY.with_(taper=0.9), TINY.with_(P=20e3 * (1 + 2**-52))]
+    assert {scene_key(s, CHAIN) for s in same} == {key}
+    automatic = TINY.with_(dt=None, target_error=1e-3)
+    assert scene_key(automatic.with_(target_error=None), CHAIN) == scene_key(automatic, CHAIN)
 
 
 def test_store_load_round_trip(tmp_path: Path) -> None:
     """A stored run is one file; loading it gives the same arrays bit for bit and metadata."""
     result = driver.run_scene(TINY, tmp_path / "scratch")
-    sweep = Sweep(tmp_path / "sweep")
+    sweep = Sweep(tmp_path / "sweep", CHAIN)
     before = dt.datetime.now(dt.timezone.utc).replace(microsecond=0)
     key = sweep.store(result, wall_time=1.25)
     after = dt.datetime.now(dt.timezone.utc)
-    assert key == scene_key(TINY)
+    assert key == scene_key(TINY, CHAIN)
     assert run_files(sweep.directory) == [f"{key}.npz"]
     assert sweep.done_keys() == {key} and key in sweep
 
@@ -93,7 +105,7 @@ def test_store_load_round_trip(tmp_path: Path) -> None:
     with pytest.raises(KeyError, match="no stored run"):
         sweep.load("0123456789abcdef")
     # a file under another scene's key is refused, not returned as that scene
-    other = scene_key(SCENES[1])
+    other = scene_key(SCENES[1], CHAIN)
     os.link(sweep.path(key), sweep.path(other))
     with pytest.raises(ValueError, match="holds the run of another scene"):
         sweep.load(other)
@@ -103,8 +115,9 @@ def test_store_load_round_trip(tmp_path: Path) -> None:
 # into place, so that the kill lands mid-sweep with a temporary file and scratch left behind
 _KILLED_SWEEP = """
 import json, os, sys, time
-from granwave import sweep
-from granwave.scene import ChainScene
+from granwave.chain.scene import ChainScene
+from granwave.chain.sweep import CHAIN
+from granwave.core import store as sweep
 
 scenes = [ChainScene.from_dict(d) for d in json.loads(sys.argv[1])]
 rename = os.replace
@@ -117,7 +130,7 @@ def replace_then_hang(src, dst):
     renamed.append(dst)
 
 sweep.os.replace = replace_then_hang
-sweep.run_sweep(scenes, sys.argv[2], progress=False)
+sweep.run_sweep(scenes, sys.argv[2], CHAIN, progress=False)
 """
 
 
@@ -127,7 +140,7 @@ def test_killed_sweep_resumes(tmp_path: Path) -> None:
     scenes = json.dumps([s.to_dict() for s in SCENES])
     proc = subprocess.Popen([sys.executable, "-c", _KILLED_SWEEP, scenes, str(directory)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    sweep = Sweep(directory)
+    sweep = Sweep(directory, CHAIN)
     deadline = time.monotonic() + 120       # generous: the tiny runs take < 2 s in all
     try:
         while not (len(sweep.done_keys()) == 1 and len(run_files(directory)) == 2):
@@ -140,15 +153,15 @@ def test_killed_sweep_resumes(tmp_path: Path) -> None:
     assert proc.returncode == -signal.SIGKILL
 
     # at the kill: the first run stored, the second written but not renamed, its scratch left
-    first = scene_key(SCENES[0])
+    first = scene_key(SCENES[0], CHAIN)
     assert sweep.done_keys() == {first}
     assert [n for n in run_files(directory) if n.endswith(".tmp")]
-    assert sweep.scratch(scene_key(SCENES[1])).is_dir()
+    assert sweep.scratch(scene_key(SCENES[1], CHAIN)).is_dir()
     stat = sweep.path(first).stat()
     killed_journal = sweep.journal.read_text().splitlines()
 
-    keys = run_sweep(SCENES, directory, progress=False)
-    assert keys == [scene_key(s) for s in SCENES]
+    keys = run_sweep(SCENES, directory, CHAIN, progress=False)
+    assert keys == [scene_key(s, CHAIN) for s in SCENES]
     # every run present exactly once, nothing else in runs/, scratch removed
     assert run_files(directory) == sorted(f"{k}.npz" for k in keys)
     assert not sweep.scratch_dir.exists()
@@ -164,16 +177,16 @@ def test_killed_sweep_resumes(tmp_path: Path) -> None:
         assert sweep.load(key).scene == scene
 
     # a third call finds everything stored and runs nothing
-    assert run_sweep(SCENES, directory, progress=False) == keys
+    assert run_sweep(SCENES, directory, CHAIN, progress=False) == keys
     assert len(sweep.journal.read_text().splitlines()) == len(SCENES)
 
 
 def test_workers_bitwise(tmp_path: Path) -> None:
     """Two worker processes store the same arrays, bit for bit, as one in-process sweep."""
-    serial = run_sweep(SCENES, tmp_path / "serial", workers=1, progress=False)
-    pooled = run_sweep(SCENES, tmp_path / "pooled", workers=2, progress=False)
+    serial = run_sweep(SCENES, tmp_path / "serial", CHAIN, workers=1, progress=False)
+    pooled = run_sweep(SCENES, tmp_path / "pooled", CHAIN, workers=2, progress=False)
     assert serial == pooled
-    one, two = Sweep(tmp_path / "serial"), Sweep(tmp_path / "pooled")
+    one, two = Sweep(tmp_path / "serial", CHAIN), Sweep(tmp_path / "pooled", CHAIN)
     for key in serial:
         identical(one.load(key), two.load(key))
     # the runs were computed in the worker processes, stored here as they finished
@@ -185,7 +198,7 @@ def test_workers_bitwise(tmp_path: Path) -> None:
 
 def test_progress_off_without_terminal(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The progress bar is requested but stays silent when stderr is not a terminal."""
-    run_sweep(SCENES[:1], tmp_path, progress=True)
+    run_sweep(SCENES[:1], tmp_path, CHAIN, progress=True)
     assert capsys.readouterr().err == ""
 
 
@@ -198,7 +211,7 @@ PRINTED = {"1.27e-01": [2e5, 2e4, 1e4, 2e3], "6.37e-02": [5e5, 1e5, 1e4, 5e3],
 def test_table1(printed: bool) -> None:
     """The 10 loads of Table 1: impulses 2 P T / pi as printed to 3 digits."""
     scenes = table1_scenes(n_beads=8, t_end=5e-6, printed=printed, model="thornton")
-    assert len(scenes) == 10 and len({scene_key(s) for s in scenes}) == 10
+    assert len(scenes) == 10 and len({scene_key(s, CHAIN) for s in scenes}) == 10
     table: dict[str, list[float]] = {}
     for s in scenes:
         table.setdefault(f"{s.total_impulse:.2e}", []).append(s.amplitude)
@@ -232,19 +245,19 @@ def test_bad_sweep(tmp_path: Path, scenes: list[object], error: type[Exception],
                    message: str) -> None:
     """Bad input raises before any run: the sweep directory is not even created."""
     with pytest.raises(error, match=message):
-        run_sweep(scenes, tmp_path / "sweep", progress=False)  # type: ignore[arg-type]
+        run_sweep(scenes, tmp_path / "sweep", CHAIN, progress=False)  # type: ignore[arg-type]
     assert not (tmp_path / "sweep").exists()
 
 
 def test_bad_workers(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="workers must be an integer >= 1"):
-        run_sweep([TINY], tmp_path / "sweep", workers=0)
+        run_sweep([TINY], tmp_path / "sweep", CHAIN, workers=0)
     assert not (tmp_path / "sweep").exists()
 
 
 def test_one_sweep_per_directory(tmp_path: Path) -> None:
     """A second sweep in a directory that one is using is refused."""
-    sweep = Sweep(tmp_path)
+    sweep = Sweep(tmp_path, CHAIN)
     with sweep._locked(), pytest.raises(RuntimeError, match="another sweep is running"):
-        run_sweep([TINY], tmp_path, progress=False)
+        run_sweep([TINY], tmp_path, CHAIN, progress=False)
     assert sweep.done_keys() == set()

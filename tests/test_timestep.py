@@ -1,4 +1,4 @@
-"""The automatic time step (granwave.timestep) on chains the study did not derive it from."""
+"""The automatic time step (granwave.core.timestep) on chains the study did not derive it from."""
 
 from __future__ import annotations
 
@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granwave.driver import run_scene
-from granwave.law import ContactLaw
-from granwave.reference import alpha_max_from_dump, peak_force, solve_scene
-from granwave.scene import ChainScene, Material
-from granwave.timestep import (
+from granwave.chain import run_scene
+from granwave.chain.reference import alpha_max_from_dump, peak_force, solve_scene
+from granwave.chain.scene import ChainScene
+from granwave.core.law import ContactLaw
+from granwave.core.material import Material
+from granwave.core.timestep import (
     contact_stiffness,
     contact_time,
     expected_peak_force,
@@ -54,9 +55,9 @@ def test_expected_peak_force_of_the_paper_pulses() -> None:
     for p, t, measured in ((20e3, 10e-6, 6964.79), (500e3, 0.2e-6, 3443.75)):
         scene = ChainScene(P=p, T=t)
         # measured: 7010 N vs 6964.8 N (0.65 %) and 3408 N vs 3443.8 N (1.0 %)
-        assert expected_peak_force(scene) == pytest.approx(measured, rel=0.02)
+        assert expected_peak_force(scene.impact_load()) == pytest.approx(measured, rel=0.02)
     # a slow, weak push: the estimate is capped at P
-    assert expected_peak_force(ChainScene(P=100.0, T=1e-3)) == 100.0
+    assert expected_peak_force(ChainScene(P=100.0, T=1e-3).impact_load()) == 100.0
 
 
 def test_rule_shape() -> None:
@@ -65,15 +66,19 @@ def test_rule_shape() -> None:
     cont = long.with_(pag_form="continuous")
     short = ChainScene(P=500e3, T=0.2e-6)
     # pulse-limited: dt = sqrt(e/A) T
-    assert suggest_timestep(short, 1e-3) / suggest_timestep(short, 1e-5) == pytest.approx(10.0)
+    assert suggest_timestep(short.impact_load(), 1e-3) / suggest_timestep(
+        short.impact_load(), 1e-5) == pytest.approx(10.0)
     # contact-limited, continuous law: sqrt
-    assert suggest_timestep(cont, 1e-3) / suggest_timestep(cont, 1e-5) == pytest.approx(10.0)
+    assert suggest_timestep(cont.impact_load(), 1e-3) / suggest_timestep(
+        cont.impact_load(), 1e-5) == pytest.approx(10.0)
     # printed law at small targets: the O(dt) jump term, linear
-    assert suggest_timestep(long, 1e-4) / suggest_timestep(long, 1e-5) == pytest.approx(10.0)
+    assert suggest_timestep(long.impact_load(), 1e-4) / suggest_timestep(
+        long.impact_load(), 1e-5) == pytest.approx(10.0)
     # never more than a quarter pulse or half the contact time
-    assert suggest_timestep(long, 0.9) <= min(long.T / 4, contact_time(long) / 2)
+    assert suggest_timestep(long.impact_load(), 0.9) <= min(
+        long.T / 4, contact_time(long.impact_load()) / 2)
     with pytest.raises(ValueError):
-        suggest_timestep(long, 0.0)
+        suggest_timestep(long.impact_load(), 0.0)
 
 
 def peak_errors(scene: ChainScene, workdir: Path) -> tuple[float, np.ndarray]:
@@ -115,7 +120,7 @@ HELD_OUT = {
 @pytest.mark.parametrize("name", sorted(HELD_OUT))
 def test_rule_meets_its_target_on_held_out_chains(name: str, target: float,
                                                   tmp_path: Path) -> None:
-    """LAMMPS at suggest_timestep(scene, target) is within the target of the reference's peaks.
+    """LAMMPS at the rule's step for a target is within the target of the reference's peaks.
 
     Measured (docs/accuracy.md), error / target at 1e-2 and 1e-3: 50 kN / 5 us / 400 MPa 0.17,
     0.24; alternating 0.08, 0.48; tapered 0.04, 0.06; 100 kN / 1 us continuous 0.21, 0.27.
@@ -124,7 +129,7 @@ def test_rule_meets_its_target_on_held_out_chains(name: str, target: float,
     (At 1e-4 the alternating chain reaches 1.13e-4, the printed law's O(dt) term; see the docs.)
     """
     base = HELD_OUT[name]
-    dt = suggest_timestep(base, target)
+    dt = suggest_timestep(base.impact_load(), target)
     scene = base.with_(dt=dt, sample_every=max(1, round(2e-6 / dt)),
                        thermo_every=max(1, round(1e-6 / dt)))
     err, _ = peak_errors(scene, tmp_path)

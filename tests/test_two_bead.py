@@ -16,7 +16,7 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 from scipy.special import gamma
 
-from granwave.law import ContactLaw
+from granwave.core.law import ContactLaw
 from tests.conftest import BRASS, INPUTS, run_lmp
 
 RESULT = re.compile(

@@ -177,8 +177,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _chain(args: argparse.Namespace) -> int:
-    from granwave.driver import run_with_progress
-    from granwave.scene import ChainScene
+    from granwave.chain import ChainScene, run_with_progress
 
     load = {"impulse": args.impulse, "P": None} if args.impulse else {"P": args.P or 20e3}
     try:
@@ -209,7 +208,7 @@ def _chain(args: argparse.Namespace) -> int:
           f"dissipated {summary['total_dissipated_J']:.4g} J")
     print(f"  wrote {args.out / 'summary.json'}")
     if args.figures:
-        from granwave import figures
+        from granwave.figures import chain as figures
 
         runs = {f"{scene.model}": result}
         contacts = [c for c in args.contacts if c < scene.n_beads]
@@ -221,10 +220,12 @@ def _chain(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from granwave.sweep import Sweep, run_sweep, table1_scenes
+    from granwave.chain.sweep import CHAIN
+    from granwave.core.store import Sweep, run_sweep
+    from granwave.paper2013.constants import table1_scenes
 
     if args.list:
-        sweep = Sweep(args.dir)
+        sweep = Sweep(args.dir, CHAIN)
         if not sweep.runs_dir.is_dir():
             raise UsageError(f"no sweep in {args.dir} (no runs/ directory)")
         keys = sorted(sweep.done_keys())
@@ -245,7 +246,7 @@ def _sweep(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     start = time.perf_counter()
-    keys = run_sweep(scenes, args.dir, workers=args.workers)
+    keys = run_sweep(scenes, args.dir, CHAIN, workers=args.workers)
     print(f"granwave sweep: {len(keys)} runs stored in {args.dir} "
           f"({time.perf_counter() - start:.0f} s)")
     for key, scene in zip(keys, scenes, strict=True):
@@ -255,10 +256,10 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from granwave import figures
-    from granwave.reproduce import reproduce
+    from granwave.figures import common
+    from granwave.paper2013.reproduce import reproduce
 
-    figures.DPI = args.dpi
+    common.DPI = args.dpi
     laws = reproduce(args.out, quick=args.quick, sweep_dir=args.sweep, workers=args.workers)
     print("constant                    measured      paper")
     for key in ("a", "b", "C", "transition_contact", "catch_up_contact", "velocity_exponent",
@@ -270,11 +271,12 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from granwave import figures
-    from granwave.reproduce import crop
-    from granwave.sweep import Sweep
+    from granwave.chain.sweep import CHAIN
+    from granwave.core.store import Sweep
+    from granwave.figures import chain as figures
+    from granwave.paper2013.reproduce import crop
 
-    sweep = Sweep(args.sweep_dir)
+    sweep = Sweep(args.sweep_dir, CHAIN)
     stored = sweep.done_keys()
     if not stored:
         raise UsageError(f"no stored runs in {args.sweep_dir}")
@@ -307,7 +309,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = _parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["demo"]:
-        from granwave import demo
+        from granwave.chain import demo
 
         return demo.main(argv[1:], prog="granwave demo")
     args = ap.parse_args(argv)

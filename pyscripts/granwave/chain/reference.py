@@ -9,7 +9,7 @@ The chain of ``inputs/chain.in`` (Pal, Awasthi & Geubelle 2013, Sect. 3.1, Eqs. 
 
 integrated by an adaptive 8th-order Runge-Kutta method (scipy's DOP853) at tight tolerances.
 The contact force is the very law of the pair style, evaluated by the same C++ header through
-:class:`granwave.law.ContactLaw`, one vectorised call per right-hand side evaluation.
+:class:`granwave.core.law.ContactLaw`, one vectorised call per right-hand side evaluation.
 
 State and memory
 ----------------
@@ -42,7 +42,7 @@ contact passed every overlap up to ``alpha_max`` on its loading curve; so the la
 contact ever carried is ``sup F_load`` over ``[0, alpha_max(t_end)]`` (:func:`peak_force`), exact
 and free of any sampling error. The arrival of the leading front is the first time the force
 exceeds a fraction (1 %) of the contact's peak, as in
-:meth:`granwave.driver.ChainResult.arrival_times`: the first time ``alpha`` reaches the overlap
+:meth:`granwave.chain.ChainResult.arrival_times`: the first time ``alpha`` reaches the overlap
 of that force on the loading curve, found on the quintic Hermite interpolant of ``alpha``
 (value, rate and acceleration at the integrator's steps).
 """
@@ -61,10 +61,11 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
-from granwave.dumps import chain_contact_values, read_local
-from granwave.law import ContactLaw
-from granwave.plugin import input_path
-from granwave.scene import ChainScene
+from granwave.chain.scene import ChainScene
+from granwave.core.dumps import chain_contact_values, read_local
+from granwave.core.law import ContactLaw
+from granwave.core.material import reduced
+from granwave.core.plugin import input_path
 
 FloatArray = NDArray[np.float64]
 
@@ -125,18 +126,15 @@ class ChainModel:
 
     @classmethod
     def from_scene(cls, scene: ChainScene) -> ChainModel:
-        """The chain of a :class:`~granwave.scene.ChainScene` (as ``inputs/chain.in`` builds it).
+        """The chain of a :class:`~granwave.chain.ChainScene` (as ``inputs/chain.in`` builds it).
 
         Masses are ``4/3 pi R^3 rho`` (``atom_style sphere`` with ``set density``); the initial
         gap is ``gap_rel * 2 R`` with the default ``gap_rel`` of ``inputs/chain.in``, which a
         scene does not set (:func:`chain_gap_rel`).
         """
         r = np.asarray(scene.radii(), dtype=float)
-        mat = scene.material
-        law = ContactLaw(scene.model, E=mat.E, nu=mat.nu, sigma_y=mat.sigma_y,
-                         pag_form=scene.pag_form)
-        return cls(masses=4.0 / 3.0 * math.pi * r**3 * mat.rho,
-                   rstar=r[:-1] * r[1:] / (r[:-1] + r[1:]), law=law,
+        return cls(masses=scene.material.bead_mass(r), rstar=reduced(r[:-1], r[1:]),
+                   law=scene.law(),
                    P=scene.amplitude, T=scene.T, gap=chain_gap_rel() * 2.0 * scene.radius)
 
     @property
@@ -321,7 +319,7 @@ class ReferenceResult:
         """Time at which the leading front reaches each contact (s; NaN if it never did).
 
         The first time the force exceeds ``fraction`` of the contact's peak force
-        (the definition of :meth:`granwave.driver.ChainResult.arrival_times`).
+        (the definition of :meth:`granwave.chain.ChainResult.arrival_times`).
         """
         if not 0 < fraction < 1:
             raise ValueError(f"fraction must be in (0, 1), got {fraction}")
@@ -547,7 +545,7 @@ def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
 
 def solve_scene(scene: ChainScene, t_end: float | None = None, rtol: float = DEFAULT_RTOL,
                 atol: float | None = None) -> ReferenceResult:
-    """Reference solution of a :class:`~granwave.scene.ChainScene` (its ``dt`` is ignored).
+    """Reference solution of a :class:`~granwave.chain.ChainScene` (its ``dt`` is ignored).
 
     Parameters
     ----------

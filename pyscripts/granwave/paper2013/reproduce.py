@@ -26,12 +26,15 @@ from typing import Any
 import numpy as np
 
 import granwave
-from granwave import analysis as an
-from granwave import figures
-from granwave.driver import ChainResult
-from granwave.fits import Fit
-from granwave.scene import ChainScene
-from granwave.sweep import Sweep, run_sweep, scene_key, table1_scenes
+from granwave.chain import ChainResult, ChainScene
+from granwave.chain.sweep import CHAIN
+from granwave.core.fits import Fit
+from granwave.core.store import Sweep, run_sweep, scene_key
+from granwave.figures import chain as chain_figures
+from granwave.figures import law as law_figures
+from granwave.figures import paper2013 as figures
+from granwave.paper2013 import laws as an
+from granwave.paper2013.constants import PAPER, PAPER_RUN, table1_scenes
 
 
 @dataclass(frozen=True)
@@ -74,8 +77,6 @@ QUICK = Plan(n_beads=60, t_end=1.2e-3, sample_every=400, thermo_every=4000, hert
              amplitudes=((0.4 / math.pi, 2e5), (0.4 / math.pi, 2e4), (0.04 / math.pi, 2e4),
                          (0.04 / math.pi, 2e3)))
 
-# the run of Sect. 3.3 used for a, b and the catch-up contact: P = 2 kN, T = 10 us
-_PAPER_RUN = (2e3, 10e-6)
 # F_max/F_y from which Eq. 27 is also fitted alone ("large displacements", Sect. 3.4)
 HIGH_FORCE = 50.0
 
@@ -171,8 +172,8 @@ def measure(runs: Sequence[an.RunData], max_pulse: float = FULL.max_pulse) -> Me
     across = an.collapse([g[0] for g in groups])
     # the paper's run for the leading wave: P = 2 kN, T = 10 us if present, else the run of
     # the smallest impulse and smallest amplitude
-    paper_run = [r for r in fitted if math.isclose(r.scene.amplitude, _PAPER_RUN[0])
-                 and math.isclose(r.scene.T, _PAPER_RUN[1], rel_tol=1e-6)]
+    paper_run = [r for r in fitted if math.isclose(r.scene.amplitude, PAPER_RUN[0])
+                 and math.isclose(r.scene.T, PAPER_RUN[1], rel_tol=1e-6)]
     leading = paper_run[0] if paper_run else groups[-1][-1]
     try:
         leading_fit = an.leading_exponential(leading)
@@ -196,7 +197,7 @@ def laws_dict(m: Measured) -> dict[str, Any]:
     Every constant is an object with ``value``, ``stderr``, ``paper``, ``fit_range`` and
     ``units``, plus details. Ranges of x are in x/R*, of forces in N.
     """
-    p = an.PAPER
+    p = PAPER
     dec = m.decay
     per = {f"{i:.4g}": {"a": d.a, "b": d.b, "C": d.C,
                         "a_stderr": d.fit.exponential.stderr["a"],
@@ -334,22 +335,22 @@ def write_figures(m: Measured, pag20: ChainResult | None, hertz: ChainResult | N
                   directory: Path) -> list[Path]:
     """The paper's figures from ``m`` (and the 20 kN chains for Figs. 11-12) into ``directory``."""
     d = directory
-    out = [figures.law_curves(d / "fig02_law_curves.png"),
-           figures.residual_curve(d / "fig07_residual_overlap.png")]
+    out = [law_figures.law_curves(d / "fig02_law_curves.png"),
+           law_figures.residual_curve(d / "fig07_residual_overlap.png")]
     if pag20 is not None and hertz is not None:
         t_max = min(1e-3, float(hertz.times[-1]))
         n = min(60, pag20.forces.shape[1], hertz.forces.shape[1])
         pair = {"elastic (hertz)": crop(hertz, t_max, n),
                 "elasto-plastic (pag)": crop(pag20, t_max, n)}
-        out.append(figures.force_history(pair, [c for c in (5, 20) if c <= n],
+        out.append(chain_figures.force_history(pair, [c for c in (5, 20) if c <= n],
                                          d / "fig11_force_history.png"))
-        out.append(figures.force_map(pair, d / "fig12_force_map.png"))
+        out.append(chain_figures.force_map(pair, d / "fig12_force_map.png"))
     a, b, c, xt = m.decay.law
     laws = {f"fit: a={a:.3g}, b={b:.3g}, C={c:.3g}, x_t={xt:.0f}": (a, b, c, xt),
-            "paper as printed (b per x/R*)": (an.PAPER["a"], an.PAPER["b"], an.PAPER["C"],
-                                              an.PAPER["x_t"]),
-            "paper, b per contact": (an.PAPER["a"] * math.exp(an.PAPER["b"]),
-                                     an.PAPER["b"] / 4.0, an.PAPER["C"], an.PAPER["x_t"])}
+            "paper as printed (b per x/R*)": (PAPER["a"], PAPER["b"], PAPER["C"],
+                                              PAPER["x_t"]),
+            "paper, b per contact": (PAPER["a"] * math.exp(PAPER["b"]),
+                                     PAPER["b"] / 4.0, PAPER["C"], PAPER["x_t"])}
     groups = an.group_by_impulse(m.fitted)
     firsts = {f"I = {g[0].units.impulse:.3g} N s (P = {g[0].scene.amplitude:.3g} N)":
               (g[0].x_tilde[g[0].usable], g[0].y[g[0].usable]) for g in groups}
@@ -379,7 +380,7 @@ def write_figures(m: Measured, pag20: ChainResult | None, hertz: ChainResult | N
     shown = lf >= 0.5 * float(dis.f_tilde.min())
     lf, le = lf[shown], le[shown]
     quads = {"fit (normalised)": tuple(dis.normalised.params[k] for k in ("d0", "d1", "d2")),
-             "paper's d's, J and N": an.from_si((an.PAPER["d0"], an.PAPER["d1"], an.PAPER["d2"]),
+             "paper's d's, J and N": an.from_si((PAPER["d0"], PAPER["d1"], PAPER["d2"]),
                                                 dis.force_y, dis.energy_unit / dis.force_y)}
     out.append(figures.dissipation_per_contact(dis.f_tilde, dis.e_tilde,
                                                d / "eq27_dissipation.png", (lf, le), quads))
@@ -406,7 +407,7 @@ def _range(r: Sequence[float] | None) -> str:
 def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
                     figure_paths: Sequence[Path], figure_dir: str = "figures") -> str:
     """The report: the constants beside the paper's, the checks, the figures."""
-    p = an.PAPER
+    p = PAPER
     lines = ["# granwave reproduction of Pal, Awasthi & Geubelle (2013), Sect. 3", ""]
     lines += [f"Runs: {len(m.runs)} elasto-plastic chains (Table 1; "
               f"{m.runs[0].scene.n_beads} beads, {m.runs[0].scene.t_end * 1e3:g} ms, law "
@@ -606,18 +607,18 @@ def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None
     sweep_dir = Path(sweep_dir) if sweep_dir is not None else out / "sweep"
     pag_scenes, hertz_scene = plan_scenes(plan)
     scenes = [*pag_scenes, hertz_scene]
-    sweep = Sweep(sweep_dir)
+    sweep = Sweep(sweep_dir, CHAIN)
     before = sweep.done_keys()
-    todo = [s for s in scenes if scene_key(s) not in before]
+    todo = [s for s in scenes if scene_key(s, CHAIN) not in before]
 
     def say(msg: str) -> None:
         if progress:
             print(f"granwave reproduce: {msg}", flush=True)
 
     say(f"{len(scenes)} runs, {len(todo)} to do, stored in {sweep_dir}")
-    keys = run_sweep(scenes, sweep_dir, workers=workers, progress=progress)
+    keys = run_sweep(scenes, sweep_dir, CHAIN, workers=workers, progress=progress)
     sim_wall = sum(sweep.metadata(k)["wall_time"] for k in keys)
-    new_wall = sum(sweep.metadata(scene_key(s))["wall_time"] for s in todo)
+    new_wall = sum(sweep.metadata(scene_key(s, CHAIN))["wall_time"] for s in todo)
     results = [sweep.load(k) for k in keys[:-1]]
     hertz = sweep.load(keys[-1])
     say("measuring the laws")

@@ -18,7 +18,7 @@ from functools import cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from granwave.plugin import LAW_LIBRARY, library_path
+from granwave.core.plugin import LAW_LIBRARY, library_path
 
 MODELS = {"pag": 0, "thornton": 1, "hertz": 2}
 PAG_FORMS = {"printed": 0, "continuous": 1}

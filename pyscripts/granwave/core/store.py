@@ -1,4 +1,4 @@
-"""Sweeps: many chain scenes, each run once, each finished run stored atomically as one file.
+"""The sweep store: many scenes, each run once, each finished run stored atomically as one file.
 
 A sweep lives in a directory::
 
@@ -8,14 +8,23 @@ A sweep lives in a directory::
         journal.jsonl       one line per stored run: key, wall time, date, process id
         .lock               held by the :func:`run_sweep` working on the directory
 
-The key of a run is a hash of its scene (:func:`scene_key`), so a scene already stored is never
-run again: a sweep that was interrupted (even by SIGKILL) is resumed by calling
+The key of a run is a hash of what decides its result (:func:`scene_key`): the physical run
+(the scene's :meth:`key_data`: one run, one key, however its load was spelled), the code that
+computes it (a digest of the installed plugin ``granwaveplugin.so`` and of the scene's LAMMPS
+input, :func:`granwave.core.plugin.code_digests`) and the layout of the run file
+(:data:`FORMAT`). A run stored by another plugin build or another ``chain.in`` therefore has
+another key: it is recomputed, never reused. A scene already stored by this code is never run
+again: a sweep that was interrupted (even by SIGKILL) is resumed by calling
 :func:`run_sweep` again with the same scenes. A run file appears only once it is complete
 (written to a temporary file in ``runs/`` and renamed); temporary files and scratch
 directories left by an interrupted sweep are removed when the next one starts.
 
-The key depends on the scene only, not on the granwave or LAMMPS version, which are recorded
-in the metadata of each run.
+The granwave and LAMMPS versions and the code digests are also recorded in the metadata of
+each run, and checked on load.
+
+What a sweep stores is given by a :class:`SceneKind` (e.g. :data:`granwave.chain.sweep.CHAIN`):
+the scene class, the result class (``to_arrays`` / ``from_arrays``), the function that runs a
+scene and the name of its LAMMPS input.
 """
 
 from __future__ import annotations
@@ -32,9 +41,10 @@ import shutil
 import sys
 import tempfile
 import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager, suppress
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -42,27 +52,41 @@ import numpy as np
 from tqdm import tqdm
 
 import granwave
-from granwave import driver
-from granwave.driver import ChainResult
-from granwave.scene import ChainScene
+from granwave.core.plugin import code_digests
 
 # version of the layout of a run file (bumped if the arrays or metadata change meaning)
-FORMAT = 1
+FORMAT = 2
 
 _KEY_RE = re.compile(r"[0-9a-f]{16}")
 _TMP_SUFFIX = ".tmp"
-_ARRAYS = ("times", "forces", "dissipated", "contact_x")
 
-# the paper's Table 1: impulse I (N s) and the amplitudes P (N) applied with it. The impulses
-# are printed to 3 digits; they are 2 P T / pi of round pulse durations (P = 20 kN with
-# T = 10 us gives 0.4/pi = 0.12732 N s, Sect. 3.2; P = 2 kN with 10 us gives 0.04/pi, Sect. 3.3)
-TABLE1: tuple[tuple[float, float, tuple[float, ...]], ...] = (
-    # (impulse as printed, impulse 2 P T / pi, amplitudes)
-    (0.127, 0.4 / math.pi, (2e5, 2e4, 1e4, 2e3)),
-    (0.0637, 0.2 / math.pi, (5e5, 1e5, 1e4, 5e3)),
-    (0.0127, 0.04 / math.pi, (2e4, 2e3)),
-)
 
+@dataclass(frozen=True)
+class SceneKind:
+    """What the store needs to know of one kind of scene.
+
+    Attributes
+    ----------
+    name : str
+        Name of the kind (``"chain"``), part of every key.
+    scene_type : type
+        The scene class: instances have ``to_dict()`` and ``key_data()`` (plain data), the
+        class has ``from_dict()``.
+    result_type : type
+        The result class: instances have ``scene``, ``lammps_version`` and ``to_arrays()``
+        (a dict of float arrays), the class has ``from_arrays(scene, arrays, lammps_version)``.
+    run : callable
+        ``run(scene, workdir)``: runs one scene in-process, returns its result (a module-level
+        function, so that worker processes can be given it).
+    input_name : str
+        The scene's LAMMPS input under ``inputs/``, whose content is part of the key.
+    """
+
+    name: str
+    scene_type: type
+    result_type: type
+    run: Callable[[Any, str], Any]
+    input_name: str
 
 def _canonical(value: Any) -> Any:
     """Plain data in one spelling per value: ints as floats (``P=20000`` and ``P=20000.0``
@@ -78,16 +102,25 @@ def _canonical(value: Any) -> Any:
     raise TypeError(f"cannot key a scene holding {type(value).__name__} value {value!r}")
 
 
-def scene_key(scene: ChainScene) -> str:
-    """Stable key of a scene: the first 16 hex digits of the sha256 of its sorted JSON.
+def key_fields(scene: Any, kind: SceneKind) -> dict[str, Any]:
+    """Everything the key of ``scene`` is computed from (stored in each run's metadata)."""
+    return {"format": FORMAT, "kind": kind.name, "scene": scene.key_data(),
+            "code": code_digests(kind.input_name)}
 
-    Equal scenes have equal keys (numbers are compared by value, so ``P=20000`` and
-    ``P=20000.0`` share a key); any changed parameter changes the key.
+
+def scene_key(scene: Any, kind: SceneKind) -> str:
+    """Stable key of a run: the first 16 hex digits of the sha256 of :func:`key_fields`.
+
+    Equal physical runs have equal keys (numbers are compared by value, so ``P=20000`` and
+    ``P=20000.0`` share a key, and so do a load given as P or as its impulse); any changed
+    parameter, plugin build or LAMMPS input changes the key.
 
     Parameters
     ----------
-    scene : ChainScene
+    scene : scene of ``kind``
         The scene.
+    kind : SceneKind
+        Its kind.
 
     Returns
     -------
@@ -100,8 +133,8 @@ def scene_key(scene: ChainScene) -> str:
         If the scene holds a non-finite number (it has no JSON form).
     """
     try:
-        text = json.dumps(_canonical(scene.to_dict()), sort_keys=True, separators=(",", ":"),
-                          allow_nan=False)
+        text = json.dumps(_canonical(key_fields(scene, kind)), sort_keys=True,
+                          separators=(",", ":"), allow_nan=False)
     except ValueError as exc:
         raise ValueError(f"scene has a non-finite parameter and cannot be keyed: {scene}") from exc
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
@@ -122,10 +155,13 @@ class Sweep:
     ----------
     directory : str or Path
         The sweep directory (created on the first :meth:`store`).
+    kind : SceneKind
+        The kind of scene it stores.
     """
 
-    def __init__(self, directory: str | Path) -> None:
+    def __init__(self, directory: str | Path, kind: SceneKind) -> None:
         self.directory = Path(directory)
+        self.kind = kind
         self.runs_dir = self.directory / "runs"
         self.scratch_dir = self.directory / "scratch"
         self.journal = self.directory / "journal.jsonl"
@@ -150,18 +186,18 @@ class Sweep:
     def __contains__(self, key: object) -> bool:
         return isinstance(key, str) and bool(_KEY_RE.fullmatch(key)) and self.path(key).is_file()
 
-    def store(self, result: ChainResult, wall_time: float) -> str:
+    def store(self, result: Any, wall_time: float) -> str:
         """Store a finished run atomically as ``runs/<key>.npz`` (replacing any earlier one).
 
-        The file holds the arrays ``times``, ``forces``, ``dissipated``, ``contact_x`` and
-        ``thermo`` (rows of thermo output, columns named in the metadata) and ``metadata``, a
-        JSON string with the scene dict, the granwave and LAMMPS versions, the wall time and
-        the date. It is written to a temporary file in ``runs/`` and renamed, so it either
+        The file holds the result's arrays (``to_arrays()``), ``thermo`` (rows of thermo
+        output, columns named in the metadata) and ``metadata``, a JSON string with the scene
+        dict, the key's fields (:func:`key_fields`), the granwave and LAMMPS versions, the wall
+        time and the date. It is written to a temporary file in ``runs/`` and renamed, so it either
         exists complete or not at all. A line is then appended to ``journal.jsonl``.
 
         Parameters
         ----------
-        result : ChainResult
+        result : result of the sweep's kind
             The run.
         wall_time : float
             Wall-clock time the run took (s).
@@ -173,7 +209,7 @@ class Sweep:
         """
         if not (math.isfinite(wall_time) and wall_time >= 0):
             raise ValueError(f"wall_time must be finite and >= 0, got {wall_time}")
-        key = scene_key(result.scene)
+        key = scene_key(result.scene, self.kind)
         columns = list(result.thermo)
         lengths = {len(result.thermo[c]) for c in columns}
         if len(lengths) > 1:
@@ -184,15 +220,16 @@ class Sweep:
             "format": FORMAT,
             "key": key,
             "scene": result.scene.to_dict(),
+            "key_fields": key_fields(result.scene, self.kind),
             "granwave_version": granwave.__version__,
             "lammps_version": int(result.lammps_version),
             "wall_time": float(wall_time),
             "date": date,
             "thermo_columns": columns,
         }
-        arrays: dict[str, Any] = {
-            name: np.asarray(getattr(result, name), dtype=np.float64) for name in _ARRAYS
-        }
+        arrays: dict[str, Any] = dict(result.to_arrays())
+        if {"thermo", "metadata"} & set(arrays):
+            raise ValueError("a result's arrays may not be named 'thermo' or 'metadata'")
         arrays["thermo"] = thermo.reshape(-1, len(columns))
         arrays["metadata"] = np.array(json.dumps(meta, sort_keys=True))
 
@@ -224,8 +261,10 @@ class Sweep:
         meta = json.loads(str(arrays.pop("metadata")))
         if meta.get("format") != FORMAT:
             raise ValueError(f"{path}: run file format {meta.get('format')!r}, expected {FORMAT}")
-        if meta["key"] != key or scene_key(ChainScene.from_dict(meta["scene"])) != key:
-            raise ValueError(f"{path}: holds the run of another scene (key {meta['key']})")
+        scene = self.kind.scene_type.from_dict(meta["scene"])
+        if meta["key"] != key or scene_key(scene, self.kind) != key:
+            raise ValueError(f"{path}: holds the run of another scene or code "
+                             f"(key {meta['key']}, stored for {meta.get('key_fields')})")
         return meta, arrays
 
     def metadata(self, key: str) -> dict[str, Any]:
@@ -238,8 +277,8 @@ class Sweep:
         """
         return self._read(key)[0]
 
-    def load(self, key: str) -> ChainResult:
-        """The stored run ``key`` as a :class:`~granwave.driver.ChainResult`.
+    def load(self, key: str) -> Any:
+        """The stored run ``key`` as a result of the sweep's kind.
 
         Raises
         ------
@@ -250,16 +289,11 @@ class Sweep:
         """
         meta, arrays = self._read(key)
         columns: list[str] = meta["thermo_columns"]
-        thermo = {c: arrays["thermo"][:, j].tolist() for j, c in enumerate(columns)}
-        return ChainResult(
-            scene=ChainScene.from_dict(meta["scene"]),
-            times=arrays["times"],
-            forces=arrays["forces"],
-            dissipated=arrays["dissipated"],
-            contact_x=arrays["contact_x"],
-            thermo=thermo,
-            lammps_version=int(meta["lammps_version"]),
-        )
+        table = arrays.pop("thermo")
+        thermo = {c: table[:, j].tolist() for j, c in enumerate(columns)}
+        scene = self.kind.scene_type.from_dict(meta["scene"])
+        return self.kind.result_type.from_arrays(scene, arrays, thermo,
+                                                 int(meta["lammps_version"]))
 
     @contextmanager
     def _locked(self) -> Iterator[None]:
@@ -289,26 +323,27 @@ class Sweep:
             self.scratch_dir.rmdir()
 
 
-def _run_one(scene: ChainScene, workdir: str) -> tuple[ChainResult, float]:
+def _run_one(kind: SceneKind, scene: Any, workdir: str) -> tuple[Any, float]:
     """Run one scene in a fresh scratch directory; return it with its wall time (s)."""
     shutil.rmtree(workdir, ignore_errors=True)
     start = time.perf_counter()
-    result = driver.run_scene(scene, workdir)
+    result = kind.run(scene, workdir)
     return result, time.perf_counter() - start
 
 
-def _validate(scenes: Sequence[object]) -> list[str]:
-    """Keys of the scenes, after checking that they are distinct runnable ChainScenes."""
+def _validate(scenes: Sequence[object], kind: SceneKind) -> list[str]:
+    """Keys of the scenes, after checking that they are distinct runnable scenes of ``kind``."""
     keys: list[str] = []
     first: dict[str, int] = {}
     duplicates: list[str] = []
     for i, scene in enumerate(scenes):
-        if not isinstance(scene, ChainScene):
-            raise TypeError(f"scene {i} is a {type(scene).__name__}, not a ChainScene")
+        if not isinstance(scene, kind.scene_type):
+            raise TypeError(f"scene {i} is a {type(scene).__name__}, "
+                            f"not a {kind.scene_type.__name__}")
         if scene.sample_every < 1:
             raise ValueError(f"scene {i} has sample_every = {scene.sample_every}: a sweep "
                              "stores per-contact samples, so it must be >= 1")
-        key = scene_key(scene)
+        key = scene_key(scene, kind)
         if key in first:
             duplicates.append(f"{first[key]} and {i}")
         else:
@@ -321,14 +356,15 @@ def _validate(scenes: Sequence[object]) -> list[str]:
 
 
 def run_sweep(
-    scenes: Iterable[ChainScene],
+    scenes: Iterable[Any],
     directory: str | Path,
+    kind: SceneKind,
     workers: int = 1,
     progress: bool = True,
 ) -> list[str]:
     """Run every scene not yet stored in ``directory`` and store each as soon as it finishes.
 
-    All scenes are checked before any run starts: each must be a :class:`ChainScene` with
+    All scenes are checked before any run starts: each must be a scene of ``kind`` with
     ``sample_every >= 1``, and no scene may be given twice (a duplicate raises rather than
     being dropped, as it usually means two entries of a parameter list collapsed into one).
     Runs already stored are skipped, so calling this again after an interruption only runs
@@ -336,10 +372,12 @@ def run_sweep(
 
     Parameters
     ----------
-    scenes : iterable of ChainScene
+    scenes : iterable of scenes of ``kind``
         The runs.
     directory : str or Path
         The sweep directory (see :class:`Sweep`); created if needed.
+    kind : SceneKind
+        The kind of the scenes (e.g. :data:`granwave.chain.sweep.CHAIN`).
     workers : int
         1: run in this process, one after the other. More: run in that many worker processes
         (started with ``spawn``, so each has its own LAMMPS and MPI); results do not depend on
@@ -355,7 +393,7 @@ def run_sweep(
     Raises
     ------
     TypeError
-        If an entry is not a ChainScene.
+        If an entry is not a scene of ``kind``.
     ValueError
         If scenes repeat, a scene has ``sample_every < 1`` or ``workers < 1``.
     RuntimeError
@@ -363,10 +401,10 @@ def run_sweep(
         first; running again retries only the missing ones).
     """
     scenes = list(scenes)
-    keys = _validate(scenes)
+    keys = _validate(scenes, kind)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-    sweep = Sweep(directory)
+    sweep = Sweep(directory, kind)
     with sweep._locked():
         sweep._clean()
         done = sweep.done_keys()
@@ -377,7 +415,7 @@ def run_sweep(
             if workers == 1:
                 for key, scene in todo:
                     try:
-                        result, wall = _run_one(scene, str(sweep.scratch(key)))
+                        result, wall = _run_one(kind, scene, str(sweep.scratch(key)))
                     except Exception as exc:
                         raise RuntimeError(f"run {key} failed: {scene}") from exc
                     sweep.store(result, wall)
@@ -388,14 +426,14 @@ def run_sweep(
     return keys
 
 
-def _run_pool(sweep: Sweep, todo: list[tuple[str, ChainScene]], workers: int,
+def _run_pool(sweep: Sweep, todo: list[tuple[str, Any]], workers: int,
               bar: tqdm) -> None:
     """Run ``todo`` in worker processes, storing each run in this process as it finishes."""
     context = multiprocessing.get_context("spawn")
-    failure: tuple[str, ChainScene, BaseException] | None = None
+    failure: tuple[str, Any, BaseException] | None = None
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        futures: dict[Future[tuple[ChainResult, float]], tuple[str, ChainScene]] = {
-            pool.submit(_run_one, scene, str(sweep.scratch(key))): (key, scene)
+        futures: dict[Future[tuple[Any, float]], tuple[str, Any]] = {
+            pool.submit(_run_one, sweep.kind, scene, str(sweep.scratch(key))): (key, scene)
             for key, scene in todo
         }
         try:
@@ -420,47 +458,3 @@ def _run_pool(sweep: Sweep, todo: list[tuple[str, ChainScene]], workers: int,
     if failure is not None:
         key, scene, exc = failure
         raise RuntimeError(f"run {key} failed: {scene}") from exc
-
-
-def table1_scenes(
-    n_beads: int = 100,
-    t_end: float = 200e-6,
-    printed: bool = False,
-    **overrides: Any,
-) -> list[ChainScene]:
-    """The 10 loads of the paper's Table 1 as chain scenes, row by row.
-
-    Each scene is given its impulse ``I`` and amplitude ``P``, with the duration
-    ``T = pi I / (2 P)`` that makes them agree.
-
-    Parameters
-    ----------
-    n_beads : int
-        Beads in the chain.
-    t_end : float
-        Simulated time (s).
-    printed : bool
-        Use the impulses as printed (0.127, 0.0637 and 0.0127 N s) instead of the values
-        0.4/pi, 0.2/pi and 0.04/pi N s they round, which give the round durations of the text
-        (e.g. P = 20 kN for T = 10 us); they differ by 0.25 %, 0.06 % and 0.25 %.
-    **overrides
-        Any other :class:`ChainScene` parameter (model, material, dt, ...), for every scene;
-        not ``P``, ``T`` or ``impulse``, which the table sets.
-
-    Returns
-    -------
-    list of ChainScene
-        I = 0.127 N s with P = 2e5, 2e4, 1e4, 2e3 N; I = 0.0637 N s with P = 5e5, 1e5, 1e4,
-        5e3 N; I = 0.0127 N s with P = 2e4, 2e3 N.
-    """
-    fixed = {"P", "T", "impulse"} & set(overrides)
-    if fixed:
-        raise ValueError(f"Table 1 sets the load: cannot override {sorted(fixed)}")
-    scenes = []
-    for shown, exact, amplitudes in TABLE1:
-        impulse = shown if printed else exact
-        for P in amplitudes:
-            T = math.pi * impulse / (2.0 * P)
-            scenes.append(ChainScene(n_beads=n_beads, t_end=t_end, P=P, T=T, impulse=impulse,
-                                     **overrides))
-    return scenes

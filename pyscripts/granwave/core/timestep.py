@@ -1,11 +1,17 @@
-"""An automatic time step for the bead chain, from the time-step study (docs/accuracy.md).
+"""An automatic time step for an impact, from the time-step study (docs/accuracy.md).
+
+The rule needs only what :class:`ImpactLoad` holds (the law, the bead density, the radii of the
+contacts the wave crosses and the pulse), which every scene provides (e.g.
+:meth:`granwave.chain.ChainScene.impact_load`), so it imports no scene.
 
 With velocity Verlet and ``fix halfsine``, three errors set the accuracy of the peak contact
 forces:
 
-- the pulse quadrature: ``fix halfsine`` applies ``f(t_n)`` at each step, so the impulse
-  delivered is the trapezoidal sum of the half-sine, short by ``pi^2/12 (dt/T)^2``, and the
-  peak forces follow the impulse (``A (dt/T)^2``);
+- the pulse: when the study was run, ``fix halfsine`` applied ``f(t_n)`` at each step, so the
+  impulse delivered was the trapezoidal sum of the half-sine, short by ``pi^2/12 (dt/T)^2``,
+  and the peak forces followed the impulse (``A (dt/T)^2``). ``fix halfsine`` now applies the
+  pulse's mean over each Verlet window, so the impulse is exact at any step and the ``A`` term
+  only over-estimates the remaining error of the pulse's shape (conservative; docs/accuracy.md);
 - the contact dynamics: the phase and amplitude error ``~ (omega dt)^2`` of the stiffest
   contact oscillation, ``omega = sqrt(2 k / m*)``, ``k = dF/dalpha`` at the peak force (the
   unloading slope of a yielded PAG or Thornton contact, steeper than its loading curve), ``m*``
@@ -37,13 +43,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Protocol
+from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from granwave.law import ContactLaw
-from granwave.scene import Material
+from granwave.core.law import ContactLaw
+from granwave.core.material import reduced
 
 # error-model constants, fitted by benchmarks/timestep_study.py (docs/accuracy.md) to the
 # largest peak error over every contact whose peak is final (about 43 of the 99 contacts;
@@ -63,18 +70,33 @@ MAX_FRACTION_T = 0.25
 MAX_FRACTION_TC = 0.5
 
 
-class SceneLike(Protocol):
-    """What :func:`suggest_timestep` needs of a chain (a :class:`~granwave.scene.ChainScene`)."""
+@dataclass(frozen=True)
+class ImpactLoad:
+    """What the time-step rule needs of a scene.
 
-    material: Material
-    model: str
-    pag_form: str
+    Attributes
+    ----------
+    law : ContactLaw
+        The contact law (its model and PAG form decide the jump term).
+    rho : float
+        Bead density (kg/m^3).
+    pairs : ndarray, shape (contacts, 2)
+        Radii of the two beads of each contact the wave crosses (m); row 0 is the contact next
+        to the load.
+    P, T : float
+        Pulse amplitude (N) and duration (s).
+    """
+
+    law: ContactLaw
+    rho: float
+    pairs: NDArray[np.float64]
+    P: float
     T: float
 
     @property
-    def amplitude(self) -> float: ...
-
-    def radii(self) -> list[float]: ...
+    def printed_pag(self) -> bool:
+        """Whether the law is the printed PAG form (whose force jumps add the C term)."""
+        return self.law.model == "pag" and self.law.pag_form == "printed"
 
 
 def contact_stiffness(law: ContactLaw, rstar: float, force: float) -> float:
@@ -101,12 +123,7 @@ def contact_stiffness(law: ContactLaw, rstar: float, force: float) -> float:
     return float(max(loading, unloading))
 
 
-def _law(scene: SceneLike) -> ContactLaw:
-    m = scene.material
-    return ContactLaw(scene.model, E=m.E, nu=m.nu, sigma_y=m.sigma_y, pag_form=scene.pag_form)
-
-
-def expected_peak_force(scene: SceneLike) -> float:
+def expected_peak_force(load: ImpactLoad) -> float:
     """Estimate of the largest contact force, at contact 1 (N).
 
     The pulse gives bead 1 the impulse I = 2 P T / pi; if bead 1 then hit bead 2 as a free
@@ -116,12 +133,12 @@ def expected_peak_force(scene: SceneLike) -> float:
     and 3444 N in the chain) is the estimate, capped at ``P`` (a slow pulse pushes the chain
     quasi-statically and no contact carries much more than the applied force).
     """
-    law = _law(scene)
-    r = np.asarray(scene.radii()[:2], dtype=float)
-    m1, m2 = 4.0 / 3.0 * math.pi * r**3 * scene.material.rho
-    rstar = float(r[0] * r[1] / (r[0] + r[1]))
-    p = scene.amplitude
-    impulse = 2.0 * p * scene.T / math.pi
+    law = load.law
+    r = np.asarray(load.pairs[0], dtype=float)
+    m1, m2 = 4.0 / 3.0 * math.pi * r**3 * load.rho
+    rstar = float(reduced(r[0], r[1]))
+    p = load.P
+    impulse = 2.0 * p * load.T / math.pi
     energy = 0.5 * impulse**2 / m1 * m2 / (m1 + m2)
     hi = rstar * 1e-6
     while law.loading_work(rstar, 0.0, hi) < energy and hi < rstar:
@@ -133,24 +150,24 @@ def expected_peak_force(scene: SceneLike) -> float:
     return float(min(p, float(law.loading_force(rstar, alpha)[0])))
 
 
-def contact_time(scene: SceneLike, force: float | None = None) -> float:
-    """Shortest contact time scale ``t_c = 2 / omega = sqrt(2 m* / k)`` along the chain (s).
+def contact_time(load: ImpactLoad, force: float | None = None) -> float:
+    """Shortest contact time scale ``t_c = 2 / omega = sqrt(2 m* / k)`` over the contacts (s).
 
     Parameters
     ----------
-    scene : SceneLike
-        The chain (radii, material, law).
+    load : ImpactLoad
+        The contacts (radii, density, law) and the pulse.
     force : float, optional
         Expected peak force at contact 1 (N); defaults to :func:`expected_peak_force`. At contact
         k it is scaled by ``(R*_k / R*_1)^2``, the force scale of the law (``F_y ~ R*^2``), so a
         chain of unequal beads is judged at comparable loading everywhere.
     """
-    law = _law(scene)
-    f1 = expected_peak_force(scene) if force is None else force
-    r = np.asarray(scene.radii(), dtype=float)
-    mass = 4.0 / 3.0 * math.pi * r**3 * scene.material.rho
-    rstar = r[:-1] * r[1:] / (r[:-1] + r[1:])
-    mstar = mass[:-1] * mass[1:] / (mass[:-1] + mass[1:])
+    law = load.law
+    f1 = expected_peak_force(load) if force is None else force
+    r = np.asarray(load.pairs, dtype=float)
+    mass = 4.0 / 3.0 * math.pi * r**3 * load.rho
+    rstar = reduced(r[:, 0], r[:, 1])
+    mstar = reduced(mass[:, 0], mass[:, 1])
     best = math.inf
     seen: dict[tuple[float, float], float] = {}
     for rs, ms in zip(rstar, mstar, strict=True):
@@ -162,7 +179,7 @@ def contact_time(scene: SceneLike, force: float | None = None) -> float:
     return best
 
 
-def suggest_timestep(scene: SceneLike, target_error: float = 1e-3,
+def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
                      constants: Sequence[float] | None = None) -> float:
     """A time step whose peak-force error should stay at or below ``target_error`` (s).
 
@@ -172,9 +189,8 @@ def suggest_timestep(scene: SceneLike, target_error: float = 1e-3,
 
     Parameters
     ----------
-    scene : SceneLike
-        The chain and its pulse, e.g. a :class:`~granwave.scene.ChainScene` (its ``dt`` is
-        ignored).
+    load : ImpactLoad
+        The contacts and the pulse (e.g. :meth:`granwave.chain.ChainScene.impact_load`).
     target_error : float
         Largest relative peak-force error wanted, in (0, 1).
     constants : (float, float, float), optional
@@ -188,9 +204,9 @@ def suggest_timestep(scene: SceneLike, target_error: float = 1e-3,
     if not 0 < target_error < 1:
         raise ValueError(f"target_error must be in (0, 1), got {target_error}")
     a, b, c = (A, B, C) if constants is None else constants
-    tc = contact_time(scene)
-    steps = [min(math.sqrt(target_error / a), MAX_FRACTION_T) * scene.T,
+    tc = contact_time(load)
+    steps = [min(math.sqrt(target_error / a), MAX_FRACTION_T) * load.T,
              min(math.sqrt(target_error / b), MAX_FRACTION_TC) * tc]
-    if scene.model == "pag" and scene.pag_form == "printed":
+    if load.printed_pag:
         steps.append(min(target_error / c, MAX_FRACTION_TC) * tc)
     return min(steps)

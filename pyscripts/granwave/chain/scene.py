@@ -1,4 +1,4 @@
-"""Scenes: everything that defines one chain run, validated before any LAMMPS work starts."""
+"""The chain scene: everything that defines one chain run, validated before any LAMMPS work."""
 
 from __future__ import annotations
 
@@ -7,12 +7,18 @@ import warnings
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+import numpy as np
+
+from granwave.core.law import ContactLaw
+from granwave.core.material import Material
+from granwave.core.timestep import ImpactLoad, suggest_timestep
+
 MODELS = ("pag", "thornton", "hertz")
 PAG_FORMS = ("printed", "continuous")
 PROFILES = ("uniform", "alternating", "tapered")
 
-# the paper's time step (Sect. 3.1)
-PAPER_TIMESTEP = 5e-9
+# the default time step: the paper's (Sect. 3.1)
+DEFAULT_TIMESTEP = 5e-9
 
 # fewest time steps per pulse before a warning (as fix halfsine's)
 MIN_PULSE_STEPS = 20.0
@@ -21,32 +27,6 @@ MIN_PULSE_STEPS = 20.0
 _LOAD_RTOL = 1e-9
 
 
-@dataclass(frozen=True)
-class Material:
-    """Elastic-perfectly-plastic bead material (SI units). Defaults: the paper's brass."""
-
-    E: float = 115e9
-    nu: float = 0.30
-    sigma_y: float = 550e6
-    rho: float = 8500.0
-
-    def __post_init__(self) -> None:
-        if not self.E > 0:
-            raise ValueError(f"Young's modulus E must be > 0, got {self.E}")
-        if not -1.0 < self.nu < 0.5:
-            raise ValueError(f"Poisson's ratio nu must be in (-1, 0.5), got {self.nu}")
-        if not self.sigma_y > 0:
-            raise ValueError(f"yield strength sigma_y must be > 0, got {self.sigma_y}")
-        if not self.rho > 0:
-            raise ValueError(f"density rho must be > 0, got {self.rho}")
-
-    @property
-    def estar(self) -> float:
-        """Effective modulus of two beads of this material, E / (2 (1 - nu^2))."""
-        return self.E / (2.0 * (1.0 - self.nu**2))
-
-
-BRASS = Material()
 
 
 @dataclass(frozen=True)
@@ -77,7 +57,7 @@ class ChainScene:
         Pulse amplitude (N), duration (s) and impulse (N s).
     dt : float, optional
         Time step (s). Default: the paper's 5 ns, or, with ``target_error``, the step
-        :func:`granwave.timestep.suggest_timestep` picks for it.
+        :func:`granwave.core.timestep.suggest_timestep` picks for it.
     t_end : float
         Simulated time (s).
     target_error : float, optional
@@ -159,11 +139,9 @@ class ChainScene:
         """Fill in dt: the paper's 5 ns, or the step suggested for ``target_error``."""
         if self.target_error is None:
             if self.dt is None:
-                object.__setattr__(self, "dt", PAPER_TIMESTEP)
+                object.__setattr__(self, "dt", DEFAULT_TIMESTEP)
             return
-        from granwave.timestep import suggest_timestep  # noqa: PLC0415 (imports this module)
-
-        suggested = suggest_timestep(self, self.target_error)
+        suggested = suggest_timestep(self.impact_load(), self.target_error)
         if self.dt is None:
             object.__setattr__(self, "dt", suggested)
         elif self.dt != suggested:
@@ -199,6 +177,16 @@ class ChainScene:
             return [self.radius if i % 2 == 0 else r2 for i in range(self.n_beads)]
         return [self.radius * self.taper**i for i in range(self.n_beads)]
 
+    def law(self) -> ContactLaw:
+        """The contact law of the chain's beads."""
+        return self.material.law(self.model, self.pag_form)
+
+    def impact_load(self) -> ImpactLoad:
+        """What the time-step rule needs: the law, the contacts along the chain, the pulse."""
+        r = np.asarray(self.radii(), dtype=float)
+        return ImpactLoad(self.law(), self.material.rho, np.column_stack([r[:-1], r[1:]]),
+                          self.amplitude, self.T)
+
     def variables(self, out: str) -> dict[str, str]:
         """The ``-var`` settings of ``inputs/chain.in`` for this scene, writing into ``out``."""
         m = self.material
@@ -215,6 +203,25 @@ class ChainScene:
     def to_dict(self) -> dict[str, Any]:
         """All parameters, as plain data (for storing with results)."""
         return asdict(self)
+
+    def key_data(self) -> dict[str, Any]:
+        """The physical run, as plain data: equal for two scenes that run the same chain.
+
+        The load is its amplitude (to 12 digits, so that ``P`` and the ``impulse`` it implies
+        agree), the time step the resolved ``dt`` (not the ``target_error`` it came from), and
+        ``radius2`` or ``taper`` only for the profile that uses it.
+        """
+        data = self.to_dict()
+        data["P"] = float(f"{self.amplitude:.12g}")
+        for unused in ("impulse", "target_error"):
+            data.pop(unused)
+        if self.profile == "alternating":
+            data["radius2"] = self.radius if self.radius2 is None else self.radius2
+        else:
+            data.pop("radius2")
+        if self.profile != "tapered":
+            data.pop("taper")
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ChainScene:

@@ -13,9 +13,11 @@ import json
 import time
 from pathlib import Path
 
-from granwave import figures
-from granwave.driver import ChainResult, run_with_progress
-from granwave.scene import ChainScene
+from granwave.chain.results import ChainResult
+from granwave.chain.run import run_with_progress
+from granwave.chain.scene import ChainScene
+from granwave.figures import chain as figures
+from granwave.figures.law import law_curves
 
 
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
@@ -50,7 +52,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
         figures.force_map(runs, args.out / "force_map.png"),
         figures.peak_decay(runs, args.out / "peak_force.png"),
         figures.energy_budget(runs["pag"], args.out / "energy.png", "Energy budget, pag chain"),
-        figures.law_curves(args.out / "law_curves.png"),
+        law_curves(args.out / "law_curves.png"),
     ]
     pag = runs["pag"]
     summary = {

@@ -1,6 +1,6 @@
 """The wave laws of the paper (Sects. 3.3-3.4) measured from stored chain runs.
 
-Everything here works on :class:`~granwave.driver.ChainResult` objects (fresh or loaded from a
+Everything here works on :class:`~granwave.chain.ChainResult` objects (fresh or loaded from a
 sweep) of uniform chains, in the paper's normalisations (Eqs. 22-24):
 
 - positions ``x~ = x / R*``, with ``x`` the distance of a contact from the loaded face of
@@ -33,26 +33,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from granwave import fits, scaling
-from granwave.driver import ChainResult
-from granwave.law import ContactLaw
-from granwave.scene import ChainScene
-
-# The paper's constants (Sects. 3.3-3.4), as printed.
-PAPER: dict[str, float] = {
-    "a": 3.74e-2,                   # Eq. 25
-    "b": 0.256,                     # Eq. 25, "per x/R*" as printed
-    "C": 0.268,                     # Eq. 26
-    "x_t": 28.0,                    # Sect. 3.4, x~_t = x_t / R*
-    "transition_contact": 7.0,      # Sect. 3.4, "the seventh contact point" (6th to 10th seen)
-    "catch_up_contact": 21.0,       # Sect. 3.3, P = 2 kN, T = 10 us: "merges ... at the 21st"
-    "velocity_exponent": -0.2,      # Sect. 3.3 and Fig. 15, v ~ x^(-1/5)
-    "velocity_impulse_exponent": 1.0 / 6.0,   # Sect. 3.3, v / I~^(1/6) collapses
-    "velocity_force_exponent": 0.2,  # Sect. 3.3, v ~ F_max^(1/5)
-    "d0": 1.23e-4,                  # Eq. 27
-    "d1": -3.63e-7,
-    "d2": 1.86e-8,
-}
+from granwave.chain import ChainResult, ChainScene
+from granwave.core import fits
+from granwave.paper2013 import scaling
+from granwave.paper2013.constants import PAPER
 
 # impulses closer than this (relative) are the same impulse (Table 1 impulses differ by >= 2x)
 _IMPULSE_RTOL = 1e-6
@@ -116,7 +100,7 @@ def scales(scene: ChainScene) -> Scales:
     m = scene.material
     rstar = scene.radius / 2.0
     # F_y and alpha_y depend on the material only (Eqs. 2-3), whatever the contact model
-    law = ContactLaw("pag", m.E, m.nu, m.sigma_y)
+    law = m.law("pag")
     tau = scaling.intrinsic_time(m.rho, rstar, m.estar)
     return Scales(scene.radius, rstar, m.estar, tau, law.force_y(rstar), law.alpha_y(rstar),
                   scene.total_impulse,
@@ -789,9 +773,8 @@ def law_dissipation_curve(scene: ChainScene, f_tilde_max: float, points: int = 2
         printed law's force drops at alpha = 177.6 alpha_y, the points whose force does not
         exceed every earlier one are left out).
     """
-    m = scene.material
     u = scales(scene)
-    law = ContactLaw(scene.model, m.E, m.nu, m.sigma_y, pag_form=scene.pag_form)
+    law = scene.law()
     hi = 2.0
     while law.loading_force(u.rstar, hi * u.alpha_y)[0] < f_tilde_max * u.force_y:
         hi *= 2.0

@@ -1,0 +1,116 @@
+"""Run LAMMPS in-process with the granwave plugin loaded: start it, run an input in chunks
+with progress, and pass on its warnings.
+
+``import lammps`` alone suffices to load the plugin (:mod:`granwave.core.plugin`);
+:func:`new_lammps` adds a check that ``gran/ep`` is there and quiet defaults.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from granwave.core.plugin import preload_mpi
+
+
+def new_lammps(args: list[str] | None = None, comm: Any = None) -> Any:
+    """Create a ``lammps.lammps`` instance that has the granwave plugin loaded.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        LAMMPS command-line arguments; defaults to ``["-log", "none", "-screen", "none"]``.
+    comm : mpi4py communicator, optional
+        Communicator for a run under ``mpiexec``.
+
+    Returns
+    -------
+    lammps.lammps
+        The LAMMPS instance.
+
+    Raises
+    ------
+    RuntimeError
+        If LAMMPS starts but the ``gran/ep`` pair style is not available.
+    """
+    preload_mpi()       # also done by the entry point, unless the plugin path was set by hand
+    import lammps  # noqa: PLC0415  (imports set LAMMPS_PLUGIN_PATH from our entry point)
+
+    cmdargs = ["-log", "none", "-screen", "none"] if args is None else list(args)
+    lmp = lammps.lammps(cmdargs=cmdargs, comm=comm) if comm else lammps.lammps(cmdargs=cmdargs)
+    if not lmp.has_style("pair", "gran/ep"):
+        lmp.close()
+        raise RuntimeError(
+            "LAMMPS started without pair style gran/ep: granwaveplugin.so was not loaded "
+            f"(LAMMPS_PLUGIN_PATH={os.environ.get('LAMMPS_PLUGIN_PATH', '')!r})"
+        )
+    return lmp
+
+
+def run_input(
+    input_file: str | Path,
+    variables: dict[str, str],
+    steps: int,
+    log: Path,
+    progress: Callable[[int, int], None] | None = None,
+    chunks: int = 20,
+) -> int:
+    """Run a granwave input in-process, its ``run`` split into chunks for progress output.
+
+    The input must honour ``-var run no`` (set everything up, leave the run to the caller);
+    the run is then issued here as ``chunks`` pieces with ``start 0 stop steps``, which gives the
+    same trajectory as one ``run steps``. LAMMPS' warnings, written only to the log in-process,
+    are re-issued as Python warnings afterwards (:func:`pass_on_warnings`).
+
+    Parameters
+    ----------
+    input_file : str or Path
+        The LAMMPS input (e.g. ``input_path("chain.in")``).
+    variables : dict of str to str
+        ``-var`` settings.
+    steps : int
+        Time steps to run.
+    log : Path
+        LAMMPS log file.
+    progress : callable, optional
+        Called as ``progress(done_steps, total_steps)`` after each chunk.
+    chunks : int
+        Number of pieces the run is split into (results do not depend on it).
+
+    Returns
+    -------
+    int
+        The version of the LAMMPS that ran it.
+    """
+    args = ["-log", str(log), "-screen", "none", "-nocite"]
+    for key, value in {**variables, "run": "no"}.items():
+        args += ["-var", key, value]
+    lmp = new_lammps(args)
+    try:
+        lmp.file(str(input_file))
+        edges = np.linspace(0, steps, max(1, min(chunks, steps)) + 1).round().astype(int)
+        for k, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+            if b > a:
+                pre = "yes" if k == 0 else "no"
+                lmp.command(f"run {b - a} start 0 stop {steps} pre {pre} post no")
+            if progress:
+                progress(int(b), steps)
+        version = int(lmp.version())
+    finally:
+        lmp.close()
+    pass_on_warnings(log)
+    return version
+
+
+def pass_on_warnings(log: Path) -> None:
+    """Re-issue LAMMPS' warnings (written only to the log in-process) as Python warnings."""
+    seen: set[str] = set()
+    for line in log.read_text().splitlines():
+        if line.startswith("WARNING:") and line not in seen:
+            seen.add(line)
+            warnings.warn(f"LAMMPS {line}", RuntimeWarning, stacklevel=4)
