@@ -9,7 +9,7 @@ endif()
 
 # The plugin builds on the headers shipped inside the pinned lammps wheel and
 # on mpich's mpi.h; it links against neither (LAMMPS resolves the symbols
-# when it loads the plugin). See docs/building.md.
+# when it loads the plugin). See "Building" in README.md.
 find_package(Python COMPONENTS Interpreter REQUIRED)
 execute_process(
   COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/cmake/locate_lammps.py"
@@ -28,12 +28,33 @@ add_library(lammps_headers INTERFACE)
 target_include_directories(lammps_headers SYSTEM INTERFACE ${LAMMPS_INCLUDE_DIR} ${MPI_INCLUDE_DIR})
 target_compile_definitions(lammps_headers INTERFACE LAMMPS_SMALLBIG)
 
-# the LAMMPS plugin: pair gran/ep and its history fix
-add_library(granwaveplugin MODULE
+# every source of the two libraries, listed (not globbed): the build id hashes them all
+set(GRANWAVE_PLUGIN_SOURCES
   pair_style/granwave_plugin.cpp
   pair_style/pair_gran_ep.cpp
   pair_style/fix_gran_ep_history.cpp
   pair_style/fix_halfsine.cpp)
+set(GRANWAVE_LAW_SOURCES pair_style/law_capi.cpp)
+set(GRANWAVE_HEADERS
+  pair_style/contact_law.h
+  pair_style/pair_gran_ep.h
+  pair_style/fix_gran_ep_history.h
+  pair_style/fix_halfsine.h)
+
+# build id: SHA-256 of (path and SHA-256 of each source, in the order above) and the LAMMPS
+# version, so that identical sources built on the same wheel give identical ids (gw_build_id()
+# in the C API). Editing a source re-runs this configure step (CMAKE_CONFIGURE_DEPENDS).
+set(_digests "lammps ${LAMMPS_VERSION_STRING}\n")
+foreach(_src IN LISTS GRANWAVE_PLUGIN_SOURCES GRANWAVE_LAW_SOURCES GRANWAVE_HEADERS)
+  file(SHA256 "${CMAKE_CURRENT_SOURCE_DIR}/${_src}" _sha)
+  string(APPEND _digests "${_src} ${_sha}\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_src}")
+endforeach()
+string(SHA256 GRANWAVE_BUILD_ID "${_digests}")
+message(STATUS "granwave: build id ${GRANWAVE_BUILD_ID}")
+
+# the LAMMPS plugin: pair gran/ep and its history fix
+add_library(granwaveplugin MODULE ${GRANWAVE_PLUGIN_SOURCES})
 set_target_properties(granwaveplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_link_libraries(granwaveplugin PRIVATE lammps_headers)
 target_compile_definitions(granwaveplugin PRIVATE
@@ -41,8 +62,9 @@ target_compile_definitions(granwaveplugin PRIVATE
 target_compile_options(granwaveplugin PRIVATE -Wall -Wextra)
 
 # the same contact law, callable from Python through ctypes
-add_library(granwave_law SHARED pair_style/law_capi.cpp)
+add_library(granwave_law SHARED ${GRANWAVE_LAW_SOURCES})
 target_include_directories(granwave_law PRIVATE pair_style)
+target_compile_definitions(granwave_law PRIVATE GRANWAVE_BUILD_ID="${GRANWAVE_BUILD_ID}")
 set_target_properties(granwave_law PROPERTIES PREFIX "lib")
 target_compile_options(granwave_law PRIVATE -Wall -Wextra)
 

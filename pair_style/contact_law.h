@@ -20,6 +20,9 @@
 #define GRANWAVE_CONTACT_LAW_H
 
 #include <cmath>
+#include <cstring>
+#include <iterator>
+#include <string>
 
 namespace GranWave {
 
@@ -31,6 +34,40 @@ enum class PagForm : int { PRINTED = 0, CONTINUOUS = 1 };
 
 // which pressure multiplies the Thornton plastic line and Eq. 6
 enum class ThorntonPressure : int { P_Y = 0, SIGMA_Y = 1 };
+
+/* ----------------------------------------------------------------------
+   names of the enumerators above, in their order: the pair style parses
+   them (pair_coeff, pair_style keywords) and the C API hands them to
+   Python, so each list is written here and nowhere else
+------------------------------------------------------------------------- */
+
+inline constexpr const char *MODEL_NAMES[] = {"pag", "thornton", "hertz"};
+inline constexpr const char *PAG_FORM_NAMES[] = {"printed", "continuous"};
+inline constexpr const char *THORNTON_PRESSURE_NAMES[] = {"p_y", "sigma_y"};
+
+static_assert(std::size(MODEL_NAMES) == static_cast<int>(Model::HERTZ) + 1);
+static_assert(std::size(PAG_FORM_NAMES) == static_cast<int>(PagForm::CONTINUOUS) + 1);
+static_assert(std::size(THORNTON_PRESSURE_NAMES) ==
+              static_cast<int>(ThorntonPressure::SIGMA_Y) + 1);
+
+// index of name in names, or -1
+template <std::size_t N> int name_index(const char *const (&names)[N], const char *name)
+{
+  for (std::size_t k = 0; k < N; k++)
+    if (std::strcmp(names[k], name) == 0) return static_cast<int>(k);
+  return -1;
+}
+
+// the names as a phrase for messages: "a, b or c"
+template <std::size_t N> std::string name_choices(const char *const (&names)[N])
+{
+  std::string out;
+  for (std::size_t k = 0; k < N; k++) {
+    if (k > 0) out += (k + 1 == N) ? " or " : ", ";
+    out += names[k];
+  }
+  return out;
+}
 
 /* ----------------------------------------------------------------------
    constants of the PAG fit (paper Sect. 2.2) and of the continuous form
@@ -77,7 +114,7 @@ class ContactLaw {
   ContactLaw() = default;
   ContactLaw(Model model, double estar, double sigma_y, PagForm form = PagForm::PRINTED,
              ThorntonPressure tp = ThorntonPressure::P_Y) :
-      model_(model), form_(form), tp_(tp), estar_(estar), sigma_y_(sigma_y)
+      model_(model), form_(form), estar_(estar), sigma_y_(sigma_y)
   {
     const double py = Pag::PY_OVER_SIGMAY * sigma_y;
     const double r = py / estar;
@@ -263,7 +300,6 @@ class ContactLaw {
 
   Model model_ = Model::HERTZ;
   PagForm form_ = PagForm::PRINTED;
-  ThorntonPressure tp_ = ThorntonPressure::P_Y;
   double estar_ = 0.0, sigma_y_ = 0.0;
   double ky_ = 0.0, kf_ = 0.0;    // alpha_y / R*, F_y / R*^2
   double p0_ = Pag::P0_PRINTED, alpha0_ = Pag::ALPHA0, c5_ = Pag::C5;

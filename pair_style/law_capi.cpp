@@ -5,16 +5,28 @@
 
 #include "contact_law.h"
 
+#include <iterator>
+
 using GranWave::Branch;
 using GranWave::ContactLaw;
+
+#ifndef GRANWAVE_BUILD_ID
+#error "GRANWAVE_BUILD_ID must be defined (CMakeLists.txt computes it from the sources)"
+#endif
+
+// name k of a list, or nullptr when k is out of range
+template <std::size_t N> static const char *name_at(const char *const (&names)[N], int k)
+{
+  return (k >= 0 && k < static_cast<int>(N)) ? names[k] : nullptr;
+}
 
 extern "C" {
 
 // material and options of one law, as the Python side passes them
 struct gw_law {
-  int model;       // 0 pag, 1 thornton, 2 hertz
-  int pag_form;    // 0 printed, 1 continuous
-  int pressure;    // 0 p_y, 1 sigma_y (thornton)
+  int model;       // index into gw_model_name()
+  int pag_form;    // index into gw_pag_form_name()
+  int pressure;    // index into gw_thornton_pressure_name()
   double estar;
   double sigma_y;
 };
@@ -78,4 +90,31 @@ void gw_dissipation(const gw_law *p, double rstar, int n, const double *alpha_ma
   for (int k = 0; k < n; k++)
     out[k] = alpha_max[k] > 0.0 ? law.dissipation(rstar, alpha_max[k]) : 0.0;
 }
+
+/* ----------------------------------------------------------------------
+   names of models and options, in the order of their indices in gw_law
+   (contact_law.h, the lists pair gran/ep parses); nullptr out of range
+------------------------------------------------------------------------- */
+
+int gw_model_count(void) { return static_cast<int>(std::size(GranWave::MODEL_NAMES)); }
+const char *gw_model_name(int k) { return name_at(GranWave::MODEL_NAMES, k); }
+
+int gw_pag_form_count(void) { return static_cast<int>(std::size(GranWave::PAG_FORM_NAMES)); }
+const char *gw_pag_form_name(int k) { return name_at(GranWave::PAG_FORM_NAMES, k); }
+
+int gw_thornton_pressure_count(void)
+{
+  return static_cast<int>(std::size(GranWave::THORNTON_PRESSURE_NAMES));
+}
+const char *gw_thornton_pressure_name(int k)
+{
+  return name_at(GranWave::THORNTON_PRESSURE_NAMES, k);
+}
+
+/* ----------------------------------------------------------------------
+   identity of this build: SHA-256 over the plugin's sources (CMakeLists.txt),
+   equal for equal sources and LAMMPS version
+------------------------------------------------------------------------- */
+
+const char *gw_build_id(void) { return GRANWAVE_BUILD_ID; }
 }

@@ -24,10 +24,10 @@ using namespace LAMMPS_NS;
 using GranWave::Branch;
 using GranWave::ContactLaw;
 using GranWave::Model;
+using GranWave::MODEL_NAMES;
 using Slot = FixGranEPHistory::Slot;
 
 static const char HISTORY_ID[] = "GRAN_EP_HISTORY";
-static const char *const MODEL_NAMES[] = {"pag", "thornton", "hertz"};
 
 // consistent mechanical unit systems, where pressure = force / area
 static const char *const UNIT_STYLES[] = {"si", "cgs", "micro", "nano", "lj"};
@@ -379,17 +379,17 @@ void PairGranEP::settings(int narg, char **arg)
       error->all(FLERR, "Pair style gran/ep keyword {} needs a value", key);
     const std::string val = arg[iarg + 1];
     if (key == "pag_form") {
-      if (val == "printed") pag_form = GranWave::PagForm::PRINTED;
-      else if (val == "continuous") pag_form = GranWave::PagForm::CONTINUOUS;
-      else
-        error->all(FLERR, "Pair style gran/ep pag_form must be printed or continuous, got {}",
-                   val);
+      const int k = GranWave::name_index(GranWave::PAG_FORM_NAMES, val.c_str());
+      if (k < 0)
+        error->all(FLERR, "Pair style gran/ep pag_form must be {}, got {}",
+                   GranWave::name_choices(GranWave::PAG_FORM_NAMES), val);
+      pag_form = static_cast<GranWave::PagForm>(k);
     } else if (key == "thornton_pressure") {
-      if (val == "p_y") thornton_pressure = GranWave::ThorntonPressure::P_Y;
-      else if (val == "sigma_y") thornton_pressure = GranWave::ThorntonPressure::SIGMA_Y;
-      else
-        error->all(FLERR, "Pair style gran/ep thornton_pressure must be p_y or sigma_y, got {}",
-                   val);
+      const int k = GranWave::name_index(GranWave::THORNTON_PRESSURE_NAMES, val.c_str());
+      if (k < 0)
+        error->all(FLERR, "Pair style gran/ep thornton_pressure must be {}, got {}",
+                   GranWave::name_choices(GranWave::THORNTON_PRESSURE_NAMES), val);
+      thornton_pressure = static_cast<GranWave::ThorntonPressure>(k);
     } else if (key == "max_contacts") {
       max_contacts = utils::inumeric(FLERR, val, false, lmp);
       if (max_contacts < 1)
@@ -427,11 +427,10 @@ void PairGranEP::coeff(int narg, char **arg)
   if (!allocated) allocate();
 
   const std::string name = arg[2];
-  int m = -1;
-  for (int k = 0; k < 3; k++)
-    if (name == MODEL_NAMES[k]) m = k;
+  const int m = GranWave::name_index(MODEL_NAMES, name.c_str());
   if (m < 0)
-    error->all(FLERR, "Unknown gran/ep model {}: expected pag, thornton or hertz", name);
+    error->all(FLERR, "Unknown gran/ep model {}: expected {}", name,
+               GranWave::name_choices(MODEL_NAMES));
 
   const int nparam = (m == static_cast<int>(Model::HERTZ)) ? 2 : 3;
   if (narg != 3 + nparam)
