@@ -37,6 +37,7 @@ set(GRANWAVE_PLUGIN_SOURCES
 set(GRANWAVE_LAW_SOURCES pair_style/law_capi.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h
+  pair_style/contact_record.h
   pair_style/pair_gran_ep.h
   pair_style/fix_gran_ep_history.h
   pair_style/fix_halfsine.h)

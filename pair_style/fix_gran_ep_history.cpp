@@ -1,5 +1,5 @@
 /* ----------------------------------------------------------------------
-   granwave: per-atom memory of elasto-plastic contacts for pair gran/ep
+   granwave: per-atom memory of contacts for pair gran/ep
 ------------------------------------------------------------------------- */
 
 #include "fix_gran_ep_history.h"
@@ -12,28 +12,43 @@
 
 using namespace LAMMPS_NS;
 
+// marks the per-atom restart block layout written by this file; the first layout (before
+// the marker) had the record count in its place, which is never negative
+static constexpr double RESTART_LAYOUT = -2.0;
+
 /* ----------------------------------------------------------------------
-   args: ID group GRAN_EP_HISTORY max_contacts
+   args: ID group GRAN_EP_HISTORY max_contacts nvalues
 ------------------------------------------------------------------------- */
 
 FixGranEPHistory::FixGranEPHistory(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), max_contacts(0), npartner(nullptr), records(nullptr)
+    Fix(lmp, narg, arg), max_contacts(0), nvalue(0), stride(0), npartner(nullptr),
+    entries(nullptr), accum(nullptr)
 {
-  if (narg != 4)
-    error->all(FLERR, "Fix {} expects 1 argument (contacts per atom), got {}", style, narg - 3);
+  // pair gran/ep creates this fix; the messages name it, since that is what a user sees
+  if (narg != 5)
+    error->all(FLERR,
+               "Pair gran/ep: fix {} expects 2 arguments (max_contacts, values per record), "
+               "got {}",
+               style, narg - 3);
   max_contacts = utils::inumeric(FLERR, arg[3], false, lmp);
   if (max_contacts < 1)
-    error->all(FLERR, "Fix {}: contacts per atom must be >= 1, got {}", style, max_contacts);
+    error->all(FLERR, "Pair gran/ep: fix {} max_contacts must be >= 1, got {}", style,
+               max_contacts);
+  nvalue = utils::inumeric(FLERR, arg[4], false, lmp);
+  if (nvalue < 1)
+    error->all(FLERR, "Pair gran/ep: fix {} values per record must be >= 1, got {}", style,
+               nvalue);
+  stride = PAYLOAD + nvalue;
 
   restart_peratom = 1;
   create_attribute = 1;
   stores_ids = 1;
-  maxexchange = 1 + max_contacts * NSLOT;
+  maxexchange = X_HEADER + max_contacts * stride;
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
-  for (int i = 0; i < atom->nlocal; i++) npartner[i] = 0;
+  for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -44,7 +59,8 @@ FixGranEPHistory::~FixGranEPHistory()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(npartner);
-  memory->destroy(records);
+  memory->destroy(entries);
+  memory->destroy(accum);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -55,34 +71,51 @@ int FixGranEPHistory::setmask()
 }
 
 /* ----------------------------------------------------------------------
-   record of atom i for partner ID, or nullptr when there is none
+   payload of atom i for partner ID, or nullptr when there is none
 ------------------------------------------------------------------------- */
 
 double *FixGranEPHistory::find(int i, tagint partner) const
 {
   const double key = static_cast<double>(partner);
-  double *rec = records[i];
-  for (int k = npartner[i]; k > 0; --k, rec += NSLOT)
-    if (rec[PARTNER] == key) return rec;
+  double *entry = entries[i];
+  for (int k = npartner[i]; k > 0; --k, entry += stride)
+    if (entry[PARTNER] == key) return entry + PAYLOAD;
   return nullptr;
 }
 
 /* ----------------------------------------------------------------------
-   new zeroed record of atom i for partner ID; a full table is an error
-   (records exist only for contacts that yielded: none may be dropped)
+   new zeroed payload of atom i for partner ID, appended after the others;
+   the owner makes room first (a full table here is a bug of the owner)
 ------------------------------------------------------------------------- */
 
 double *FixGranEPHistory::insert(int i, tagint partner)
 {
   if (npartner[i] == max_contacts)
-    error->one(FLERR,
-               "Pair gran/ep: atom {} would remember more than {} contacts; raise the "
-               "pair_style gran/ep keyword max_contacts",
-               atom->tag[i], max_contacts);
-  double *rec = records[i] + NSLOT * npartner[i]++;
-  for (int s = 0; s < NSLOT; s++) rec[s] = 0.0;
-  rec[PARTNER] = static_cast<double>(partner);
-  return rec;
+    error->one(FLERR, "Fix {}: atom {} has no free entry (all {} in use)", style, atom->tag[i],
+               max_contacts);
+  double *entry = entries[i] + stride * npartner[i]++;
+  for (int s = 0; s < stride; s++) entry[s] = 0.0;
+  entry[PARTNER] = static_cast<double>(partner);
+  return entry + PAYLOAD;
+}
+
+/* ----------------------------------------------------------------------
+   drop entry k of atom i; the entries after it move up, keeping their order
+------------------------------------------------------------------------- */
+
+void FixGranEPHistory::remove(int i, int k)
+{
+  double *entry = entries[i] + stride * k;
+  const int after = npartner[i] - k - 1;
+  if (after > 0) std::memmove(entry, entry + stride, sizeof(double) * stride * after);
+  npartner[i]--;
+}
+
+/* ---------------------------------------------------------------------- */
+
+tagint FixGranEPHistory::partner(int i, int k) const
+{
+  return static_cast<tagint>(entries[i][k * stride + PARTNER]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -90,7 +123,8 @@ double *FixGranEPHistory::insert(int i, tagint partner)
 void FixGranEPHistory::grow_arrays(int nmax)
 {
   memory->grow(npartner, nmax, "gran/ep/history:npartner");
-  memory->grow(records, nmax, max_contacts * NSLOT, "gran/ep/history:records");
+  memory->grow(entries, nmax, max_contacts * stride, "gran/ep/history:entries");
+  memory->grow(accum, nmax, "gran/ep/history:accum");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -98,7 +132,8 @@ void FixGranEPHistory::grow_arrays(int nmax)
 void FixGranEPHistory::copy_arrays(int i, int j, int /*delflag*/)
 {
   npartner[j] = npartner[i];
-  std::memcpy(records[j], records[i], sizeof(double) * NSLOT * npartner[i]);
+  accum[j] = accum[i];
+  std::memcpy(entries[j], entries[i], sizeof(double) * stride * npartner[i]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -106,41 +141,48 @@ void FixGranEPHistory::copy_arrays(int i, int j, int /*delflag*/)
 void FixGranEPHistory::set_arrays(int i)
 {
   npartner[i] = 0;
+  accum[i] = 0.0;
 }
 
 /* ----------------------------------------------------------------------
-   migration: count, then the records
+   migration: count, accumulated value, then the entries
 ------------------------------------------------------------------------- */
 
 int FixGranEPHistory::pack_exchange(int i, double *buf)
 {
-  const int n = NSLOT * npartner[i];
-  buf[0] = npartner[i];
-  std::memcpy(buf + 1, records[i], sizeof(double) * n);
-  return 1 + n;
+  const int n = stride * npartner[i];
+  buf[X_COUNT] = npartner[i];
+  buf[X_FORGOTTEN] = accum[i];
+  std::memcpy(buf + X_HEADER, entries[i], sizeof(double) * n);
+  return X_HEADER + n;
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixGranEPHistory::unpack_exchange(int nlocal, double *buf)
 {
-  npartner[nlocal] = static_cast<int>(buf[0]);
-  const int n = NSLOT * npartner[nlocal];
-  std::memcpy(records[nlocal], buf + 1, sizeof(double) * n);
-  return 1 + n;
+  npartner[nlocal] = static_cast<int>(buf[X_COUNT]);
+  accum[nlocal] = buf[X_FORGOTTEN];
+  const int n = stride * npartner[nlocal];
+  std::memcpy(entries[nlocal], buf + X_HEADER, sizeof(double) * n);
+  return X_HEADER + n;
 }
 
 /* ----------------------------------------------------------------------
-   restart: length of this block, count, then the records
+   restart: length of this block, layout marker, nvalues, count,
+   accumulated value, then the entries
 ------------------------------------------------------------------------- */
 
 int FixGranEPHistory::pack_restart(int i, double *buf)
 {
-  const int n = NSLOT * npartner[i];
-  buf[0] = 2 + n;
-  buf[1] = npartner[i];
-  std::memcpy(buf + 2, records[i], sizeof(double) * n);
-  return 2 + n;
+  const int n = stride * npartner[i];
+  buf[R_LENGTH] = R_HEADER + n;
+  buf[R_LAYOUT] = RESTART_LAYOUT;
+  buf[R_NVALUES] = nvalue;
+  buf[R_COUNT] = npartner[i];
+  buf[R_FORGOTTEN] = accum[i];
+  std::memcpy(buf + R_HEADER, entries[i], sizeof(double) * n);
+  return R_HEADER + n;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -150,32 +192,47 @@ void FixGranEPHistory::unpack_restart(int nlocal, int nth)
   double *block = atom->extra[nlocal];
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(block[m]);
-  const int count = static_cast<int>(block[m + 1]);
+  block += m;
+  if (block[R_LAYOUT] != RESTART_LAYOUT)
+    error->one(FLERR,
+               "Pair gran/ep: the restart file's contact history (fix {}) has another layout "
+               "than this build reads (written by an older granwave?); rerun from the input "
+               "script",
+               style);
+  const int nv = static_cast<int>(block[R_NVALUES]);
+  if (nv != nvalue)
+    error->one(FLERR,
+               "Pair gran/ep: the restart file's contact records hold {} values each but this "
+               "build uses {}; rerun from the input script",
+               nv, nvalue);
+  const int count = static_cast<int>(block[R_COUNT]);
   if (count > max_contacts)
     error->one(FLERR,
                "Pair gran/ep: restart file holds {} contacts for atom {} but max_contacts is {}",
                count, atom->tag[nlocal], max_contacts);
   npartner[nlocal] = count;
-  std::memcpy(records[nlocal], block + m + 2, sizeof(double) * NSLOT * count);
+  accum[nlocal] = block[R_FORGOTTEN];
+  std::memcpy(entries[nlocal], block + R_HEADER, sizeof(double) * stride * count);
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixGranEPHistory::size_restart(int i)
 {
-  return 2 + NSLOT * npartner[i];
+  return R_HEADER + stride * npartner[i];
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixGranEPHistory::maxsize_restart()
 {
-  return 2 + NSLOT * max_contacts;
+  return R_HEADER + stride * max_contacts;
 }
 
 /* ---------------------------------------------------------------------- */
 
 double FixGranEPHistory::memory_usage()
 {
-  return static_cast<double>(atom->nmax) * (sizeof(int) + sizeof(double) * NSLOT * max_contacts);
+  return static_cast<double>(atom->nmax) *
+      (sizeof(int) + sizeof(double) * (1 + stride * max_contacts));
 }

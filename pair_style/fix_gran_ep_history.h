@@ -1,9 +1,12 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   granwave: per-atom memory of elasto-plastic contacts for pair gran/ep.
+   granwave: per-atom memory of contacts for pair gran/ep.
 
-   Each owned atom keeps up to max_contacts records, one per partner atom
-   ID. A record is stored on both atoms of a contact (newton pair off), so
-   it migrates, sorts and restarts with its atom and never needs ghosts.
+   Each owned atom keeps up to max_contacts entries, one per partner atom
+   ID, each with an opaque payload of nvalues doubles that the pair style
+   reads and writes (pair_style/contact_record.h); plus one per-atom value
+   the owner accumulates into (pair gran/ep: dissipation of the records it
+   evicted). A contact is stored on both atoms (newton pair off), so the
+   entries migrate, sort and restart with their atom and never need ghosts.
 ------------------------------------------------------------------------- */
 
 #ifndef GRANWAVE_FIX_GRAN_EP_HISTORY_H
@@ -15,18 +18,21 @@ namespace LAMMPS_NS {
 
 class FixGranEPHistory : public Fix {
  public:
-  // named slots of one contact record
-  enum Slot { PARTNER = 0, ALPHA_MAX, F_MAX, ALPHA_R, EXPONENT, WORK, NSLOT };
-
   FixGranEPHistory(class LAMMPS *, int, char **);
   ~FixGranEPHistory() override;
   int setmask() override;
 
   double *find(int i, tagint partner) const;
   double *insert(int i, tagint partner);
+  void remove(int i, int k);
   int count(int i) const { return npartner[i]; }
-  double *record(int i, int k) const { return records[i] + k * NSLOT; }
+  bool full(int i) const { return npartner[i] == max_contacts; }
+  tagint partner(int i, int k) const;
+  double *values(int i, int k) const { return entries[i] + k * stride + PAYLOAD; }
+  double &forgotten(int i) { return accum[i]; }
+  double forgotten(int i) const { return accum[i]; }
   int capacity() const { return max_contacts; }
+  int nvalues() const { return nvalue; }
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -40,9 +46,20 @@ class FixGranEPHistory : public Fix {
   double memory_usage() override;
 
  private:
-  int max_contacts;    // records per atom
-  int *npartner;       // records in use per atom
-  double **records;    // [atom][max_contacts * NSLOT]
+  // one entry: the partner's atom ID (as a double, exact below 2^53), then the payload
+  enum Entry { PARTNER = 0, PAYLOAD = 1 };
+  // per-atom restart block: its length, the layout marker, nvalues, count, the
+  // accumulated value, then the entries
+  enum RestartField { R_LENGTH = 0, R_LAYOUT, R_NVALUES, R_COUNT, R_FORGOTTEN, R_HEADER };
+  // exchange buffer: count, accumulated value, then the entries
+  enum ExchangeField { X_COUNT = 0, X_FORGOTTEN, X_HEADER };
+
+  int max_contacts;    // entries per atom
+  int nvalue;          // payload doubles per entry
+  int stride;          // doubles per entry, PAYLOAD + nvalue
+  int *npartner;       // entries in use per atom
+  double **entries;    // [atom][max_contacts * stride]
+  double *accum;       // per-atom accumulator, forgotten()
 };
 
 }    // namespace LAMMPS_NS

@@ -6,6 +6,8 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "contact_record.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_gran_ep_history.h"
 #include "force.h"
@@ -25,7 +27,7 @@ using GranWave::Branch;
 using GranWave::ContactLaw;
 using GranWave::Model;
 using GranWave::MODEL_NAMES;
-using Slot = FixGranEPHistory::Slot;
+namespace Record = GranWave::Record;
 
 static const char HISTORY_ID[] = "GRAN_EP_HISTORY";
 
@@ -113,7 +115,7 @@ void PairGranEP::compute(int eflag, int vflag)
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
-  double scratch[FixGranEPHistory::NSLOT];
+  double scratch[Record::NSLOT];
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -153,15 +155,18 @@ void PairGranEP::compute(int eflag, int vflag)
           else std::memset(scratch, 0, sizeof(scratch));
           rec = scratch;
         } else if (!rec) {
-          rec = history->insert(i, tag[j]);
+          rec = remember(i, tag[j]);
+          // a copy j still holds is from an earlier contact that i forgot: j forgets it too
+          if (j < nlocal) forget_mirror(j, tag[i]);
         }
-        const bool changed = advance(law, rstar, alpha, rec, force, eflag ? &energy : nullptr);
-        slope_n = rec[Slot::EXPONENT];
-        slope_from = rec[Slot::ALPHA_R];
+        const bool changed =
+            Record::advance(law, rstar, alpha, rec, force, eflag ? &energy : nullptr);
+        slope_n = rec[Record::EXPONENT];
+        slope_from = rec[Record::ALPHA_R];
         if (store && changed && j < nlocal) {
           double *mirror = history->find(j, tag[i]);
-          if (!mirror) mirror = history->insert(j, tag[i]);
-          std::memcpy(mirror + 1, rec + 1, sizeof(double) * (FixGranEPHistory::NSLOT - 1));
+          if (!mirror) mirror = remember(j, tag[i]);
+          std::memcpy(mirror, rec, sizeof(double) * Record::NSLOT);
         }
       }
 
@@ -214,69 +219,95 @@ void PairGranEP::report_setup_overlap()
 }
 
 /* ----------------------------------------------------------------------
-   advance one contact record to overlap alpha; returns true when the
-   record changed (loading): on the loading curve alpha_max follows alpha
+   new record of atom i for partner ID; a full table first forgets its
+   oldest record whose partner is out of reach, else stops the run
 ------------------------------------------------------------------------- */
 
-bool PairGranEP::advance(const ContactLaw &law, double rstar, double alpha, double *rec,
-                         double &force, double *energy) const
+double *PairGranEP::remember(int i, tagint partner)
 {
-  Branch b;
-  bool changed = false;
-  if (alpha > rec[Slot::ALPHA_MAX]) {
-    rec[Slot::WORK] += law.loading_work(rstar, rec[Slot::ALPHA_MAX], alpha);
-    b = law.branch(rstar, alpha);
-    rec[Slot::ALPHA_MAX] = b.alpha_max;
-    rec[Slot::F_MAX] = b.f_max;
-    rec[Slot::ALPHA_R] = b.alpha_r;
-    rec[Slot::EXPONENT] = b.n;
-    force = b.f_max;
-    changed = true;
-  } else {
-    b = record_branch(rec);
-    force = ContactLaw::branch_force(b, alpha);
+  if (history->full(i)) {
+    const int k = out_of_reach(i);
+    if (k < 0)
+      error->one(FLERR,
+                 "Pair gran/ep: atom {} would remember more than {} contacts; raise the "
+                 "pair_style gran/ep keyword max_contacts (all {} remembered partners are within "
+                 "reach, so none can be forgotten)",
+                 atom->tag[i], history->capacity(), history->count(i));
+    const tagint gone = history->partner(i, k);
+    forget(i, k);
+    // the partner's copy goes too if this rank owns it (else its owner keeps it)
+    const int m = atom->map(gone);
+    if (m >= 0 && m < atom->nlocal) forget_mirror(m, atom->tag[i]);
   }
-  if (energy) *energy = ContactLaw::branch_energy(b, alpha, force);
-  return changed;
+  return history->insert(i, partner);
 }
 
 /* ----------------------------------------------------------------------
-   unloading branch stored in a record
+   first record of atom i, in table order (the oldest), whose partner cannot
+   touch i before the next neighbour list build: not on this rank (neither
+   owned nor ghost), or farther than R_i + R_j + skin; -1 when there is none
 ------------------------------------------------------------------------- */
 
-Branch PairGranEP::record_branch(const double *rec)
+int PairGranEP::out_of_reach(int i) const
 {
-  Branch b;
-  b.alpha_max = rec[Slot::ALPHA_MAX];
-  b.f_max = rec[Slot::F_MAX];
-  b.alpha_r = rec[Slot::ALPHA_R];
-  b.n = rec[Slot::EXPONENT];
-  return b;
+  if (atom->map_style == Atom::MAP_NONE)
+    error->one(FLERR,
+               "Pair gran/ep: atom {} needs room for one more contact record, and finding a "
+               "partner out of reach needs an atom map: add 'atom_modify map array' (or hash)",
+               atom->tag[i]);
+  double **x = atom->x;
+  const double *radius = atom->radius;
+  for (int k = 0; k < history->count(i); k++) {
+    int m = atom->map(history->partner(i, k));
+    if (m < 0) return k;
+    m = domain->closest_image(i, m);
+    const double delx = x[i][0] - x[m][0];
+    const double dely = x[i][1] - x[m][1];
+    const double delz = x[i][2] - x[m][2];
+    const double reach = radius[i] + radius[m] + neighbor->skin;
+    if (delx * delx + dely * dely + delz * delz > reach * reach) return k;
+  }
+  return -1;
 }
 
 /* ----------------------------------------------------------------------
-   energy dissipated in a record's contact: loading work minus what the
-   unloading branch gives back
+   drop record k of atom i, keeping its share (half) of the contact's
+   dissipation in the atom's forgotten dissipation
 ------------------------------------------------------------------------- */
 
-double PairGranEP::record_dissipation(const double *rec)
+void PairGranEP::forget(int i, int k)
 {
-  if (rec[Slot::ALPHA_R] <= 0.0) return 0.0;    // never yielded: Hertz, reversible
-  const Branch b = record_branch(rec);
-  return rec[Slot::WORK] - ContactLaw::branch_capacity(b);
+  history->forgotten(i) += 0.5 * Record::dissipation(history->values(i, k));
+  history->remove(i, k);
 }
 
 /* ----------------------------------------------------------------------
-   dissipation held by owned atoms; each contact is stored twice
+   forget the record of owned atom j for partner ID, if it has one
+------------------------------------------------------------------------- */
+
+void PairGranEP::forget_mirror(int j, tagint partner)
+{
+  for (int k = 0; k < history->count(j); k++)
+    if (history->partner(j, k) == partner) {
+      forget(j, k);
+      return;
+    }
+}
+
+/* ----------------------------------------------------------------------
+   dissipation held by owned atoms: each contact is stored twice, and the
+   forgotten dissipation already holds the share of the evicted copy
 ------------------------------------------------------------------------- */
 
 double PairGranEP::dissipated_here() const
 {
   if (!history) return 0.0;
-  double sum = 0.0;
-  for (int i = 0; i < atom->nlocal; i++)
-    for (int k = 0; k < history->count(i); k++) sum += record_dissipation(history->record(i, k));
-  return 0.5 * sum;
+  double sum = 0.0, forgotten = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    for (int k = 0; k < history->count(i); k++) sum += Record::dissipation(history->values(i, k));
+    forgotten += history->forgotten(i);
+  }
+  return 0.5 * sum + forgotten;
 }
 
 /* ----------------------------------------------------------------------
@@ -511,7 +542,8 @@ void PairGranEP::init_style()
                    "contact is lost; issue 'pair_style none' and define gran/ep again to start "
                    "without history",
                    HISTORY_ID);
-      fix = modify->add_fix(fmt::format("{} all {} {}", HISTORY_ID, HISTORY_ID, max_contacts));
+      fix = modify->add_fix(
+          fmt::format("{} all {} {} {}", HISTORY_ID, HISTORY_ID, max_contacts, Record::NVALUES));
       created_history = 1;
     }
     history = dynamic_cast<FixGranEPHistory *>(fix);
@@ -524,6 +556,11 @@ void PairGranEP::init_style()
                  "Pair gran/ep: max_contacts is {} but the contact history in use holds {} "
                  "records per atom; max_contacts cannot change once contacts are remembered",
                  max_contacts, history->capacity());
+    if (history->nvalues() != Record::NVALUES)
+      error->all(FLERR,
+                 "Pair gran/ep: the contact history (fix {}) holds {} values per record but "
+                 "this build needs {}",
+                 HISTORY_ID, history->nvalues(), Record::NVALUES);
   }
 }
 
@@ -597,7 +634,7 @@ double PairGranEP::single(int i, int j, int itype, int jtype, double rsq, double
   const double rstar = radius[i] * radius[j] / radsum;
   const ContactLaw &law = laws[itype][jtype];
 
-  double rec[FixGranEPHistory::NSLOT] = {0.0};
+  double rec[Record::NSLOT] = {0.0};
   const double *stored = (history && !law.elastic()) ? history->find(i, atom->tag[j]) : nullptr;
   if (stored) std::memcpy(rec, stored, sizeof(rec));
 
@@ -606,17 +643,17 @@ double PairGranEP::single(int i, int j, int itype, int jtype, double rsq, double
     if (!stored && (law.elastic() || alpha <= law.alpha_y(rstar))) {
       force = law.loading_force(rstar, alpha);
       energy = 0.4 * force * alpha;
-      rec[Slot::ALPHA_MAX] = alpha;
+      rec[Record::ALPHA_MAX] = alpha;
     } else {
-      advance(law, rstar, alpha, rec, force, &energy);
+      Record::advance(law, rstar, alpha, rec, force, &energy);
     }
   }
   svector[P_ALPHA] = alpha;
-  svector[P_ALPHA_MAX] = rec[Slot::ALPHA_MAX];
+  svector[P_ALPHA_MAX] = rec[Record::ALPHA_MAX];
   svector[P_FORCE] = force;
-  const bool remembered = rec[Slot::ALPHA_MAX] > 0.0 && !law.elastic();
-  svector[P_DISSIPATED] = remembered ? record_dissipation(rec) : 0.0;
-  svector[P_ALPHA_R] = rec[Slot::ALPHA_R];
+  const bool remembered = rec[Record::ALPHA_MAX] > 0.0 && !law.elastic();
+  svector[P_DISSIPATED] = remembered ? Record::dissipation(rec) : 0.0;
+  svector[P_ALPHA_R] = rec[Record::ALPHA_R];
   fforce = (r > 0.0) ? force / r : 0.0;
   return energy;
 }

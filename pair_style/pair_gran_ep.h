@@ -53,13 +53,12 @@ class PairGranEP : public Pair {
     tagint atom1, atom2;
   } worst_overlap;    // largest overlap beyond max_overlap seen in setup
 
-
   void allocate();
   bool needs_history() const;
-  bool advance(const GranWave::ContactLaw &, double rstar, double alpha, double *record,
-               double &force, double *energy) const;
-  static GranWave::Branch record_branch(const double *record);
-  static double record_dissipation(const double *record);
+  double *remember(int i, tagint partner);
+  int out_of_reach(int i) const;
+  void forget(int i, int k);
+  void forget_mirror(int j, tagint partner);
   void check_overlap(double alpha, double rstar, int i, int j);
   void report_setup_overlap();
   void check_timestep(double omega_dt, int i, int j);
