@@ -9,7 +9,7 @@ endif()
 
 # The plugin builds on the headers shipped inside the pinned lammps wheel and
 # on mpich's mpi.h; it links against neither (LAMMPS resolves the symbols
-# when it loads the plugin). See "Building" in README.md.
+# when it loads the plugin). See "Building" in docs/pair_gran_ep.md.
 find_package(Python COMPONENTS Interpreter REQUIRED)
 execute_process(
   COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/cmake/locate_lammps.py"
