@@ -11,7 +11,7 @@ import sys
 
 import pytest
 
-from granwave.plugin import LAW_LIBRARY, library_path
+from granwave.core.plugin import LAW_LIBRARY, library_path
 from tests.conftest import ROOT
 
 

@@ -21,7 +21,7 @@ from typing import Any
 
 import pytest
 
-from granwave.runtime import new_lammps
+from granwave.core.runtime import new_lammps
 from tests.conftest import BRASS, run_lmp, thermo_table
 
 Factory = Callable[..., Any]

@@ -19,7 +19,9 @@ import granwave
 from granwave.chain import run as driver
 from granwave.chain.scene import ChainScene
 from granwave.chain.sweep import CHAIN
+from granwave.core import store as sweep_module
 from granwave.core.material import Material
+from granwave.core.plugin import file_digest
 from granwave.core.store import Sweep, run_sweep, scene_key
 from granwave.paper2013.constants import table1_scenes
 
@@ -40,6 +42,8 @@ def identical(a: driver.ChainResult, b: driver.ChainResult) -> None:
     assert list(a.thermo) == list(b.thermo)
     for column in a.thermo:
         assert np.asarray(a.thermo[column]).tobytes() == np.asarray(b.thermo[column]).tobytes()
+    for name, x in a.contacts.to_arrays().items():
+        assert x.tobytes() == b.contacts.to_arrays()[name].tobytes(), name
     assert a.scene == b.scene
     assert a.lammps_version == b.lammps_version
 
@@ -71,6 +75,38 @@ def test_key() -> None:
     assert {scene_key(s, CHAIN) for s in same} == {key}
     automatic = TINY.with_(dt=None, target_error=1e-3)
     assert scene_key(automatic.with_(target_error=None), CHAIN) == scene_key(automatic, CHAIN)
+
+
+def test_other_code_is_recomputed(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A run stored by another plugin build or chain.in is not reused: its key differs, the
+    run is computed again, and the old file does not load as a run of this code."""
+    directory = tmp_path / "sweep"
+    (old,) = run_sweep([TINY], directory, CHAIN, progress=False)
+    digests = sweep_module.code_digests("chain.in")
+    assert set(digests) == {"plugin", "input"}
+    for changed in ("plugin", "input"):
+        other = {**digests, changed: "0" * 64}
+        monkeypatch.setattr(sweep_module, "code_digests", lambda _name, o=other: o)
+        (new,) = run_sweep([TINY], directory, CHAIN, progress=False)
+        assert new != old
+        assert json.loads(Sweep(directory, CHAIN).journal.read_text().splitlines()[-1])[
+            "key"] == new                                   # computed, not reused
+        assert Sweep(directory, CHAIN).metadata(new)["key_fields"]["code"] == other
+        with pytest.raises(ValueError, match="another scene or code"):
+            Sweep(directory, CHAIN).load(old)
+        monkeypatch.undo()
+    assert len(Sweep(directory, CHAIN).journal.read_text().splitlines()) == 3
+
+
+def test_file_digest_follows_content(tmp_path: Path) -> None:
+    """The code digests change with the content of a file, not with its name or age."""
+    a, b = tmp_path / "a.in", tmp_path / "b.in"
+    a.write_text("units si\n")
+    b.write_text("units si\n")
+    assert file_digest(str(a)) == file_digest(str(b))
+    first = file_digest(str(a))
+    a.write_text("units lj\n")
+    assert file_digest(str(a)) != first
 
 
 def test_store_load_round_trip(tmp_path: Path) -> None:

@@ -89,10 +89,12 @@ def _contacts(text: str) -> list[int]:
 
 
 def _add_scene_options(p: argparse.ArgumentParser) -> None:
+    from granwave.core.law import MODELS, PAG_FORMS  # the names' one list, in contact_law.h
+
     p.add_argument("--beads", type=_positive_int, default=100, help="beads in the chain")
-    p.add_argument("--model", choices=("pag", "thornton", "hertz"), default="pag",
+    p.add_argument("--model", choices=tuple(MODELS), default="pag",
                    help="contact law")
-    p.add_argument("--pag-form", choices=("printed", "continuous"), default="printed",
+    p.add_argument("--pag-form", choices=tuple(PAG_FORMS), default="printed",
                    help="PAG law as printed in the paper, or with its defects removed")
     p.add_argument("--dt", type=_positive_float, default=5e-9, help="time step (s)")
     p.add_argument("--sample-every", type=_positive_int, default=200,
@@ -309,7 +311,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = _parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["demo"]:
-        from granwave.chain import demo
+        from granwave import demo
 
         return demo.main(argv[1:], prog="granwave demo")
     args = ap.parse_args(argv)

@@ -62,7 +62,8 @@ from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from granwave.chain.scene import ChainScene
-from granwave.core.dumps import chain_contact_values, read_local
+from granwave.core.contacts import ContactIndex
+from granwave.core.dumps import contact_values, read_local
 from granwave.core.law import ContactLaw
 from granwave.core.material import reduced
 from granwave.core.plugin import input_path
@@ -574,10 +575,11 @@ def alpha_max_from_dump(dump: str | Path, n_contacts: int) -> FloatArray:
     result is the largest overlap over the frames only.)
     """
     am = np.zeros(n_contacts)
+    index = ContactIndex.chain(n_contacts + 1)
     for frame in read_local(dump):
         if frame.data.size == 0:
             continue
-        k, alpha_max = chain_contact_values(frame, "alpha_max")
+        k, alpha_max = contact_values(frame, index, "alpha_max")
         np.maximum.at(am, k, alpha_max)
     return am
 

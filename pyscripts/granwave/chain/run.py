@@ -1,7 +1,8 @@
-"""Run a chain scene through ``inputs/chain.in`` in-process and collect its results as arrays.
+"""Run a chain scene through ``inputs/chain.in`` in-process and collect its results.
 
-The chain is defined once, in ``inputs/chain.in``: the driver only sets its variables, runs it
-in chunks (for progress output) and reads back the thermo log and the per-contact dump.
+The chain is defined once, in ``inputs/chain.in``: this module only sets its variables, runs
+it in chunks (for progress output, :func:`granwave.core.runtime.run_input`) and reads back the
+thermo log and the per-contact dump, frame by frame (:mod:`granwave.core.streaming`).
 """
 
 from __future__ import annotations
@@ -9,15 +10,19 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
 from tqdm import tqdm
 
 from granwave.chain.results import ChainResult, contact_positions
 from granwave.chain.scene import ChainScene
-from granwave.core.dumps import chain_contact_values, read_local
+from granwave.core.contacts import ContactIndex
+from granwave.core.dumps import contact_frames
 from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
+from granwave.core.streaming import analyse_contacts
+
+# contacts whose whole force history a result keeps (for figures), by default
+WINDOW_CONTACTS = 200
 
 
 def run_scene(
@@ -25,6 +30,7 @@ def run_scene(
     workdir: str | Path,
     progress: Callable[[int, int], None] | None = None,
     chunks: int = 20,
+    window_contacts: int | None = WINDOW_CONTACTS,
 ) -> ChainResult:
     """Run one chain scene in-process.
 
@@ -38,6 +44,10 @@ def run_scene(
         Called as ``progress(done_steps, total_steps)`` after each chunk.
     chunks : int
         Number of pieces the run is split into (for progress; results do not depend on it).
+    window_contacts : int or None
+        Contacts (the first ones) whose whole force history the result keeps, for figures;
+        None for all. Every other result is found for every contact, frame by frame, so memory
+        is set by the contacts plus this window, not by contacts x samples.
 
     Returns
     -------
@@ -49,36 +59,25 @@ def run_scene(
     work.mkdir(parents=True, exist_ok=True)
     version = run_input(input_path("chain.in"), scene.variables(str(work)), scene.steps,
                         work / "log.lammps", progress, chunks)
-    return _collect(scene, work, version)
+    return _collect(scene, work, version, window_contacts)
 
 
-def run_with_progress(scene: ChainScene, workdir: str | Path, label: str) -> ChainResult:
+def run_with_progress(scene: ChainScene, workdir: str | Path, label: str,
+                      window_contacts: int | None = WINDOW_CONTACTS) -> ChainResult:
     """:func:`run_scene` with a progress bar over the time steps (on stderr, terminals only)."""
     with tqdm(total=scene.steps, desc=label, unit="step", unit_scale=True,
               disable=None) as bar:
         def advance(done: int, _total: int) -> None:
             bar.update(done - bar.n)
 
-        return run_scene(scene, workdir, progress=advance)
+        return run_scene(scene, workdir, progress=advance, window_contacts=window_contacts)
 
 
-def _collect(scene: ChainScene, work: Path, version: int) -> ChainResult:
-    n = scene.n_beads - 1
-    frames = []
-    for frame in read_local(work / "contacts.dump"):
-        if not frames or frame.step > frames[-1].step:    # runs in chunks repeat boundaries
-            frames.append(frame)
-    forces = np.zeros((len(frames), n))
-    dissipated = np.zeros(n)
-    for row, frame in enumerate(frames):
-        if frame.data.size == 0:
-            continue
-        k, force = chain_contact_values(frame, "force")
-        forces[row, k] = force
-        # dissipation changes only while touching, so its last value seen is final
-        k, lost = chain_contact_values(frame, "dissipated")
-        dissipated[k] = lost
-    times = np.array([f.step for f in frames], dtype=float) * scene.dt
+def _collect(scene: ChainScene, work: Path, version: int, window_contacts: int | None,
+             ) -> ChainResult:
+    index = ContactIndex.chain(scene.n_beads)
+    analysed = analyse_contacts(lambda: contact_frames(work / "contacts.dump", index, scene.dt),
+                                index.pairs, window_contacts=window_contacts)
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
-    return ChainResult(scene, times, forces, dissipated, contact_positions(scene.radii()),
-                       thermo, version)
+    return ChainResult.from_analysis(scene, analysed, contact_positions(scene.radii()), thermo,
+                                     version)

@@ -9,12 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from granwave.core.law import ContactLaw
+from granwave.core.law import MODELS, PAG_FORMS, ContactLaw
 from granwave.core.material import Material
 from granwave.core.timestep import ImpactLoad, suggest_timestep
 
-MODELS = ("pag", "thornton", "hertz")
-PAG_FORMS = ("printed", "continuous")
 PROFILES = ("uniform", "alternating", "tapered")
 
 # the default time step: the paper's (Sect. 3.1)
@@ -98,9 +96,10 @@ class ChainScene:
         if self.profile == "tapered" and not (self.taper > 0 and self.taper != 1.0):
             raise ValueError(f"taper must be > 0 and not 1 for a tapered chain, got {self.taper}")
         if self.model not in MODELS:
-            raise ValueError(f"unknown model {self.model!r}: expected one of {MODELS}")
+            raise ValueError(f"unknown model {self.model!r}: expected one of {tuple(MODELS)}")
         if self.pag_form not in PAG_FORMS:
-            raise ValueError(f"unknown pag_form {self.pag_form!r}: expected one of {PAG_FORMS}")
+            raise ValueError(f"unknown pag_form {self.pag_form!r}: expected one of "
+                             f"{tuple(PAG_FORMS)}")
         if not self.T > 0:
             raise ValueError(f"pulse duration T must be > 0, got {self.T}")
         if self.P is None and self.impulse is None:

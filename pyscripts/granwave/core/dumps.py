@@ -1,7 +1,8 @@
-"""Readers for LAMMPS dump files written by the granwave inputs.
+"""The reader of the per-contact dump files written by the granwave inputs.
 
-``dump local`` files (per-contact output of ``inputs/chain.in``) are read with numpy; MDAnalysis
-cannot read them.
+``dump local`` files (per-contact output of ``inputs/chain.in``) are read with numpy, one
+snapshot at a time; MDAnalysis cannot read them. :func:`contact_frames` turns them into the
+frames of the streaming analysis (:mod:`granwave.core.streaming`).
 """
 
 from __future__ import annotations
@@ -12,6 +13,9 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+
+from granwave.core.contacts import ContactIndex
+from granwave.core.streaming import Frame
 
 
 @dataclass(frozen=True)
@@ -90,8 +94,10 @@ def read_local(path: str | Path) -> Iterator[LocalFrame]:
             yield LocalFrame(step, columns, data)
 
 
-# what inputs/chain.in writes per contact (compute pair/local p1..p5 of pair gran/ep)
-CHAIN_CONTACT_COLUMNS = {
+# what the granwave inputs write per contact: compute property/local patom1 patom2 as c_pid[1..2]
+# and compute pair/local p1..p5 of pair gran/ep (single()'s outputs) as c_contact[1..5]
+PAIR_COLUMNS = ("c_pid[1]", "c_pid[2]")
+CONTACT_COLUMNS = {
     "alpha": "c_contact[1]",
     "alpha_max": "c_contact[2]",
     "force": "c_contact[3]",
@@ -100,35 +106,71 @@ CHAIN_CONTACT_COLUMNS = {
 }
 
 
-def chain_contact_values(
-    frame: LocalFrame, quantity: str
+def contact_values(
+    frame: LocalFrame, index: ContactIndex, quantity: str
 ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """One per-contact quantity of a chain dump (``inputs/chain.in``), by contact index.
+    """One per-contact quantity of a snapshot, by the contact's column in ``index``.
 
     Parameters
     ----------
     frame : LocalFrame
-        A snapshot of ``contacts.dump``.
+        A snapshot of a per-contact dump of a granwave input (e.g. ``contacts.dump``).
+    index : ContactIndex
+        The contacts: rows of pairs it does not hold are left out (or added, if it grows).
     quantity : {"alpha", "alpha_max", "force", "dissipated", "alpha_r"}
         Which value of ``pair gran/ep``'s ``single()`` (p1..p5).
 
     Returns
     -------
-    k : ndarray of int
-        0-based contact index of each row between adjacent beads (contact k joins beads k+1
-        and k+2); rows of non-adjacent pairs are left out.
+    columns : ndarray of int
+        The column of each row kept.
     values : ndarray
         The quantity on those rows.
 
     Raises
     ------
     KeyError
-        For an unknown quantity, or a dump without the chain's columns.
+        For an unknown quantity, or a dump without the granwave per-contact columns.
     """
-    if quantity not in CHAIN_CONTACT_COLUMNS:
+    if quantity not in CONTACT_COLUMNS:
         raise KeyError(f"unknown quantity {quantity!r}: expected one of "
-                       f"{sorted(CHAIN_CONTACT_COLUMNS)}")
-    i1, i2 = frame.column("c_pid[1]"), frame.column("c_pid[2]")
-    adjacent = np.abs(i1 - i2) == 1
-    k = np.minimum(i1, i2)[adjacent].astype(np.int64) - 1
-    return k, frame.column(CHAIN_CONTACT_COLUMNS[quantity])[adjacent]
+                       f"{sorted(CONTACT_COLUMNS)}")
+    columns, rows = index.columns(frame.column(PAIR_COLUMNS[0]), frame.column(PAIR_COLUMNS[1]))
+    return columns, frame.column(CONTACT_COLUMNS[quantity])[rows]
+
+
+def contact_frames(path: str | Path, index: ContactIndex, dt: float) -> Iterator[Frame]:
+    """The snapshots of a per-contact dump as streaming-analysis frames, in time order.
+
+    Each frame holds the force and the dissipated energy of every contact of ``index``
+    (force 0 and dissipation NaN for contacts not listed, i.e. not touching). A snapshot whose
+    step is not after the previous one's is skipped: a run issued in chunks writes each chunk
+    boundary twice.
+
+    Parameters
+    ----------
+    path : str or Path
+        The dump file.
+    index : ContactIndex
+        The contacts (a growing index takes in new pairs as they appear; the frames then get
+        longer).
+    dt : float
+        The time step (s): a frame's time is its step times ``dt``.
+    """
+    last_step: int | None = None
+    count = 0
+    for snap in read_local(path):
+        if last_step is not None and snap.step <= last_step:
+            continue
+        last_step = snap.step
+        k = np.zeros(0, dtype=np.int64)
+        f = d = np.zeros(0)
+        if snap.data.size:
+            k, f = contact_values(snap, index, "force")
+            _, d = contact_values(snap, index, "dissipated")
+        force = np.zeros(len(index))            # sized after a growing index took in new pairs
+        dissipated = np.full(len(index), np.nan)
+        force[k] = f
+        dissipated[k] = d
+        yield Frame(count, snap.step * dt, force, dissipated)
+        count += 1

@@ -20,10 +20,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from granwave.core.plugin import LAW_LIBRARY, library_path
 
-MODELS = {"pag": 0, "thornton": 1, "hertz": 2}
-PAG_FORMS = {"printed": 0, "continuous": 1}
-THORNTON_PRESSURES = {"p_y": 0, "sigma_y": 1}
-
 
 class _Law(ctypes.Structure):
     _fields_ = [
@@ -63,6 +59,27 @@ def _lib() -> ctypes.CDLL:
     lib.gw_loading_work.restype = ctypes.c_double
     lib.gw_dissipation.argtypes = [_LP, ctypes.c_double, ctypes.c_int, _DP, _DP]
     return lib
+
+
+def _names(kind: str) -> dict[str, int]:
+    """The C++ list of names of one option (``gw_<kind>_count``/``gw_<kind>_name``), by index."""
+    lib = _lib()
+    count, name = getattr(lib, f"gw_{kind}_count"), getattr(lib, f"gw_{kind}_name")
+    count.restype, name.restype, name.argtypes = ctypes.c_int, ctypes.c_char_p, [ctypes.c_int]
+    return {name(k).decode(): k for k in range(count())}
+
+
+# the names of models and options, from their one list in contact_law.h (by index)
+MODELS = _names("model")
+PAG_FORMS = _names("pag_form")
+THORNTON_PRESSURES = _names("thornton_pressure")
+
+
+def build_id() -> str:
+    """The plugin build's id: a sha256 of its sources and LAMMPS version (``gw_build_id``)."""
+    fn = _lib().gw_build_id
+    fn.restype = ctypes.c_char_p
+    return str(fn().decode())
 
 
 def _array(x: ArrayLike) -> NDArray[np.float64]:

@@ -15,7 +15,6 @@ import ctypes
 import hashlib
 import importlib.metadata as md
 import os
-from functools import cache
 
 import granwave
 
@@ -113,20 +112,13 @@ def library_path(name: str) -> str:
     return os.path.join(_compiled_dir(), name)
 
 
-@cache
-def _digest(path: str, size: int, mtime_ns: int) -> str:
-    """sha256 of a file's content (cached per path, size and modification time)."""
+def file_digest(path: str) -> str:
+    """sha256 (hex) of the content of a file (0.1 ms for the plugin: not worth caching)."""
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
-
-
-def file_digest(path: str) -> str:
-    """sha256 (hex) of the content of a file."""
-    st = os.stat(path)
-    return _digest(os.path.abspath(path), st.st_size, st.st_mtime_ns)
 
 
 def code_digests(input_name: str) -> dict[str, str]:

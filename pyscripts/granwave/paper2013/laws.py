@@ -35,6 +35,8 @@ from numpy.typing import NDArray
 
 from granwave.chain import ChainResult, ChainScene
 from granwave.core import fits
+from granwave.core.contacts import reached
+from granwave.core.streaming import Peaks, frames_from_history
 from granwave.paper2013 import scaling
 from granwave.paper2013.constants import PAPER
 
@@ -111,10 +113,8 @@ def refined_peaks(times: NDArray[np.float64], forces: NDArray[np.float64],
                   ) -> NDArray[np.float64]:
     """Largest force of each column, refined by a parabola through the top three samples.
 
-    Samples are taken every ``sample_every`` steps, so the sampled maximum undershoots the
-    true peak by up to ~(pi dt_s / w)^2 / 2 for a pulse of width w; the parabola removes most
-    of that. Where the top sample is at either end or the three points are not concave, the
-    sampled maximum is kept.
+    The streaming :class:`granwave.core.streaming.Peaks` over the rows of ``forces`` (see
+    there); the same refinement every run's ``contacts.peak_refined`` holds.
 
     Parameters
     ----------
@@ -127,19 +127,7 @@ def refined_peaks(times: NDArray[np.float64], forces: NDArray[np.float64],
     if f.ndim != 2 or f.shape[0] != np.asarray(times).size:
         raise ValueError(f"forces must be (samples, contacts) with {np.asarray(times).size} "
                          f"samples, got shape {f.shape}")
-    j = np.argmax(f, axis=0)
-    cols = np.arange(f.shape[1])
-    peak = f[j, cols].copy()
-    inner = (j > 0) & (j < f.shape[0] - 1)
-    jm, jp = np.where(inner, j - 1, j), np.where(inner, j + 1, j)
-    fm, f0, fp = f[jm, cols], peak, f[jp, cols]
-    curv = fm - 2.0 * f0 + fp
-    ok = inner & (curv < 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        delta = 0.5 * (fm - fp) / curv
-        top = f0 - 0.25 * (fm - fp) * delta
-    peak[ok] = top[ok]
-    return peak
+    return Peaks(f.shape[1]).run(frames_from_history(times, f))["peak_refined"]
 
 
 @dataclass(frozen=True)
@@ -182,15 +170,15 @@ def _first_run(flags: NDArray[np.bool_], usable: NDArray[np.bool_], persist: int
 
 
 def leading_wave(result: ChainResult, usable: NDArray[np.bool_] | None = None,
-                 min_fraction: float = 0.02, gap: float = 0.05, tol: float = 0.01,
                  persist: int = 3) -> LeadingWave:
-    """Detect the leading pulse at each contact and where trailing waves catch up with it.
+    """The leading pulse at each contact, and where trailing waves catch up with it.
 
-    The leading pulse is the first local maximum of the force history that exceeds
-    ``min_fraction`` of the contact's largest force (which skips the rounding-level forces of
-    beads placed just touching). After it the force decreases to a first local minimum; if that
-    minimum is at most ``gap`` times the leading peak the pulse is *separated*, otherwise a
-    trailing wave has merged with it.
+    The leading pulse is the first local maximum of the force history that exceeds 2 % of the
+    contact's largest force (which skips the rounding-level forces of beads placed just
+    touching). After it the force decreases to a first local minimum; if that minimum is at
+    most 5 % of the leading peak the pulse is *separated*, otherwise a trailing wave has merged
+    with it (:class:`granwave.core.streaming.LeadingPulse`, found for every contact while the
+    run's dump is read).
 
     Parameters
     ----------
@@ -198,8 +186,6 @@ def leading_wave(result: ChainResult, usable: NDArray[np.bool_] | None = None,
         The run.
     usable : ndarray of bool, optional
         Contacts to examine (default: those the wave reached).
-    min_fraction, gap, tol : float
-        Thresholds described above (fractions of a force).
     persist : int
         Consecutive usable contacts a condition must hold for to mark its first contact.
 
@@ -207,30 +193,13 @@ def leading_wave(result: ChainResult, usable: NDArray[np.bool_] | None = None,
     -------
     LeadingWave
     """
-    if not (0 < min_fraction < 1 and 0 < gap < 1 and tol >= 0 and persist >= 1):
-        raise ValueError("need 0 < min_fraction < 1, 0 < gap < 1, tol >= 0 and persist >= 1")
-    f = result.forces
-    n = f.shape[1]
+    if persist < 1:
+        raise ValueError(f"persist must be >= 1, got {persist}")
+    c = result.contacts
     use = result.reached() if usable is None else np.asarray(usable, dtype=bool)
-    first = np.full(n, np.nan)
-    separated = np.zeros(n, dtype=bool)
-    overtaken = np.zeros(n, dtype=bool)
-    for k in np.nonzero(use)[0]:
-        h = f[:, k]
-        top = h.max()
-        if not top > 0:
-            continue
-        above = np.nonzero(h >= min_fraction * top)[0]
-        j = int(above[0])
-        while j + 1 < h.size and h[j + 1] >= h[j]:
-            j += 1
-        i = j
-        while i + 1 < h.size and h[i + 1] <= h[i]:
-            i += 1
-        lo, hi = max(j - 1, 0), min(j + 2, h.size)
-        first[k] = refined_peaks(result.times[lo:hi], h[lo:hi, None])[0]
-        separated[k] = h[i] <= gap * h[j]
-        overtaken[k] = top > (1.0 + tol) * h[j]
+    first = np.where(use, c.first_peak, np.nan)
+    separated = use & c.separated
+    overtaken = use & c.overtaken
     return LeadingWave(first, separated, overtaken,
                        _first_run(~separated, use, persist), _first_run(overtaken, use, persist))
 
@@ -307,21 +276,26 @@ def usable_contacts(result: ChainResult, lag: float = 0.5, end_margin: int = 10,
     arrival time in the paper's chains) and it is more than ``end_margin`` contacts from the
     free end of the chain.
     """
+    return _usable(result.arrival_times(), result.reached(), float(result.times[-1]), lag,
+                   end_margin)
+
+
+def _usable(arrival: NDArray[np.float64], reached: NDArray[np.bool_], t_end: float,
+            lag: float, end_margin: int) -> NDArray[np.bool_]:
     if lag < 0 or end_margin < 0:
         raise ValueError(f"lag and end_margin must be >= 0, got {lag}, {end_margin}")
-    arrival = result.arrival_times()
-    t_end = float(result.times[-1])
     with np.errstate(invalid="ignore"):
-        ok = result.reached() & (arrival * (1.0 + lag) <= t_end)
+        ok = reached & (arrival * (1.0 + lag) <= t_end)
     ok[max(ok.size - end_margin, 0):] = False
     return ok
 
 
-def peak_settling(result: ChainResult, at: float = 0.75, lag: float = 0.5) -> tuple[int, float]:
+def peak_settling(result: ChainResult, lag: float = 0.5) -> tuple[int, float]:
     """Check :func:`usable_contacts` on the run itself: are those peaks really final?
 
-    The run is cut at ``at`` times its length; the contacts usable in the cut run must have
-    the same peak force in the full run.
+    The run is cut at 3/4 of its length (``contacts.settle_time``, where the streaming analysis
+    also found every peak and arrival); the contacts usable in the cut run must have the same
+    peak force in the full run.
 
     Returns
     -------
@@ -329,16 +303,12 @@ def peak_settling(result: ChainResult, at: float = 0.75, lag: float = 0.5) -> tu
         Contacts usable in the cut run and the largest relative change of their peak force
         between the cut and the full run.
     """
-    if not 0 < at < 1:
-        raise ValueError(f"at must be in (0, 1), got {at}")
-    rows = result.times <= at * result.times[-1]
-    cut = ChainResult(result.scene, result.times[rows], result.forces[rows], result.dissipated,
-                      result.contact_x, result.thermo, result.lammps_version)
-    ok = usable_contacts(cut, lag)
+    c = result.contacts
+    ok = _usable(c.settle_arrival, reached(c.settle_peak), c.settle_time, lag, 10)
     if not ok.any():
         return 0, 0.0
-    before = refined_peaks(cut.times, cut.forces)[ok]
-    after = refined_peaks(result.times, result.forces)[ok]
+    before = c.settle_peak_refined[ok]
+    after = c.peak_refined[ok]
     return int(ok.sum()), float(np.max(np.abs(after / before - 1.0)))
 
 
@@ -356,7 +326,7 @@ def run_data(result: ChainResult, lag: float = 0.5, fraction: float = 0.01) -> R
         (:meth:`ChainResult.leading_velocity`).
     """
     u = scales(result.scene)
-    peak = refined_peaks(result.times, result.forces)
+    peak = result.contacts.peak_refined
     x = (np.asarray(result.contact_x) + u.radius) / u.rstar
     usable = usable_contacts(result, lag)
     v = result.leading_velocity(fraction) / u.velocity_unit

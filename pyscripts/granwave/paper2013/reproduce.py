@@ -14,7 +14,6 @@ measures the laws of Sects. 3.3-3.4 with :mod:`granwave.analysis` and writes::
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import time
@@ -98,12 +97,18 @@ def plan_scenes(plan: Plan) -> tuple[list[ChainScene], ChainScene]:
 
 
 def crop(result: ChainResult, t_max: float, contacts: int) -> ChainResult:
-    """The first ``contacts`` contacts of ``result`` up to time ``t_max`` (for x-t figures)."""
+    """The first ``contacts`` contacts of ``result`` up to time ``t_max`` (for x-t figures).
+
+    Its per-contact results (peaks, arrivals) are those of the cropped history, which must lie
+    within the result's window of force histories.
+    """
+    if contacts > result.forces.shape[1]:
+        raise ValueError(f"cannot crop to {contacts} contacts: the run kept the force history "
+                         f"of its first {result.forces.shape[1]} only")
     rows = result.times <= t_max
-    return dataclasses.replace(result, times=result.times[rows],
-                               forces=result.forces[rows, :contacts],
-                               dissipated=result.dissipated[:contacts],
-                               contact_x=result.contact_x[:contacts])
+    return ChainResult(result.scene, result.times[rows], result.forces[rows, :contacts],
+                       result.dissipated[:contacts], result.contact_x[:contacts],
+                       result.thermo, result.lammps_version)
 
 
 def _const(value: float, stderr: float | None, paper: float | None,
