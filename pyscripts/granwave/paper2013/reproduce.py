@@ -222,11 +222,6 @@ def laws_dict(m: Measured) -> dict[str, Any]:
               "note": "one fit to the geometric mean over every short-pulse run (all impulses), "
                       "on the contacts usable in all of them"}
     lead = m.leading_fit
-    lead_entry = None if lead is None else {
-        "run": m.leading.label, "a": lead["a"], "b": lead["b"], "stderr": lead.stderr,
-        "fit_range": list(lead.fit_range),
-        "note": "Eq. 25 fitted to the leading pulse only, up to where it is caught up "
-                "(the paper's method, Sect. 3.3)"}
     checks = an.paper_checks(m.runs[0].units)
     how = ("mean over the impulses of fits.fit_two_regimes on each impulse's runs (geometric "
            "mean over its short-pulse amplitudes); stderr = standard error of that mean")
@@ -234,19 +229,44 @@ def laws_dict(m: Measured) -> dict[str, Any]:
     def sp(x: an.Spread) -> dict[str, Any]:
         return {"spread": [x.low, x.high]}
 
+    # the decay model Eqs. 28-30 use: both regimes of every impulse, fitted together
+    decay_model = {
+        "a": dec.a.mean, "b": dec.b.mean, "C": dec.C.mean, "x_t": dec.transition_x.mean,
+        "a_stderr": dec.a.sem, "b_stderr": dec.b.sem, "C_stderr": dec.C.sem,
+        "a_spread": [dec.a.low, dec.a.high], "b_spread": [dec.b.low, dec.b.high],
+        "b_per_contact": 4.0 * dec.b.mean,
+        "a_at_first_contact": dec.a.mean * math.exp(-dec.b.mean * 4.0),
+        "exponential_range": list(dec.exponential_range),
+        "inverse_range": list(dec.inverse_range),
+        "per_impulse": {k: {"a": v["a"], "b": v["b"], "C": v["C"]} for k, v in per.items()},
+        "pooled_fit": {"a": pooled["a"], "b": pooled["b"], "C": pooled["C"]},
+        "note": "F_max/(E* R*^2 I~) = a exp(-b x/R*) before x_t, C/(x/R*) after; " + how
+                + ". The decay law Eqs. 28-30 integrate (total_dissipation); the headline a and "
+                "b are Eq. 25 fitted the paper's way instead"}
+    lead_note = ("Eq. 25 fitted the paper's way (Sect. 3.3): to the leading pulse only of the "
+                 "2 kN / 10 us run, from contact 1 to where the first trailing wave merges with "
+                 "it; x from the loaded face of bead 1 (contact k at x/R* = 4k)")
     out: dict[str, Any] = {}
-    out["a"] = _const(dec.a.mean, dec.a.sem, p["a"], dec.exponential_range, "1", **sp(dec.a),
-                      value_at_first_contact=dec.a.mean * math.exp(-dec.b.mean * 4.0),
-                      per_impulse={k: v["a"] for k, v in per.items()}, pooled_fit=pooled["a"],
-                      leading_wave_fit=lead_entry,
-                      note="F_max/(E* R*^2 I~) = a exp(-b x/R*), x from the loaded face of "
-                           "bead 1 (contact k at x/R* = 4k); " + how + ". The paper's a "
-                           "matches the law's value at the first contact")
-    out["b"] = _const(dec.b.mean, dec.b.sem, p["b"], dec.exponential_range, "per x/R*",
-                      **sp(dec.b), per_contact=4.0 * dec.b.mean,
-                      per_impulse={k: v["b"] for k, v in per.items()}, pooled_fit=pooled["b"],
-                      note="the paper's 0.256 is close to b per contact spacing (4 x/R*), "
-                           "not per x/R*; " + how)
+    if lead is None:
+        out["a"] = _const(None, None, p["a"], None, "1", run=m.leading.label,
+                          per_contact=None, decay_model=decay_model["a"],
+                          note=lead_note + "; not found: the leading wave is never caught up "
+                          "in this run")
+        out["b"] = _const(None, None, p["b"], None, "per x/R*", run=m.leading.label,
+                          per_contact=None, decay_model=decay_model["b"], note=out["a"]["note"])
+    else:
+        la, lb = lead["a"], lead["b"]
+        out["a"] = _const(la, lead.stderr["a"], p["a"], lead.fit_range, "1", run=m.leading.label,
+                          value_at_first_contact=la * math.exp(-lb * 4.0),
+                          decay_model=decay_model["a"],
+                          note=lead_note + ". The paper's a matches the decay model's value at "
+                          "the first contact (decay_model.a_at_first_contact)")
+        out["b"] = _const(lb, lead.stderr["b"], p["b"], lead.fit_range, "per x/R*",
+                          run=m.leading.label, per_contact=4.0 * lb,
+                          decay_model=decay_model["b"],
+                          note=lead_note + ". The paper's 0.256 is close to the decay model's b "
+                          "per contact spacing (4 x/R*), not per x/R*")
+    out["decay_model"] = decay_model
     out["C"] = _const(dec.C.mean, dec.C.sem, p["C"], dec.inverse_range, "1", **sp(dec.C),
                       per_impulse={k: v["C"] for k, v in per.items()}, pooled_fit=pooled["C"],
                       per_impulse_range={k: v["inverse_range"] for k, v in per.items()},
@@ -431,10 +451,13 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
                   f"peak force by at most {ps['largest_change']:.2g} (relative) by the end.",
                   ""]
     lines += ["x is the distance from the loaded face of bead 1, so contact k sits at "
-              "x/R* = 4k (the paper's x~_t = 28 is its seventh contact). a, b, C and the "
-              "transition are means over the impulses, each fitted on its own, with the "
-              "standard error of that mean (+-); the other +- are one-sigma fit errors, which "
-              "understate the uncertainty since points along one chain are correlated.", ""]
+              "x/R* = 4k (the paper's x~_t = 28 is its seventh contact). a and b are Eq. 25 "
+              "fitted as the paper fits it: to the leading pulse of the 2 kN / 10 us run until "
+              "the first trailing wave merges with it. C and the transition, like the decay "
+              "model's a and b (the law Eqs. 28-30 integrate), are means over the impulses, "
+              "each fitted on its own with both regimes, with the standard error of that mean "
+              "(+-); the other +- are one-sigma fit errors, which understate the uncertainty "
+              "since points along one chain are correlated.", ""]
     lines += ["## Constants", "",
               "| constant | measured | +- | paper | fit range | units | per impulse |",
               "|---|---|---|---|---|---|---|"]
@@ -445,12 +468,21 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
             return "-"
         return ", ".join(f"{_fmt(val)} (I={k})" for k, val in vals.items())
 
+    dm = laws["decay_model"]
     for key in ("a", "b", "C", "transition_contact", "catch_up_contact", "velocity_exponent",
                 "velocity_impulse_exponent", "velocity_force_exponent", "d0", "d1", "d2"):
         e = laws[key]
         lines.append(f"| {key} | {_fmt(e['value'], 4)} | {_fmt(e['stderr'], 2)} | "
                      f"{_fmt(e['paper'])} | {_range(e['fit_range'])} | {e['units']} | "
                      f"{per(e)} |")
+        if key == "b":
+            for name, units in (("a", "1"), ("b", "per x/R*")):
+                lines.append(
+                    f"| decay model {name} (Eq. 25 in the two-regime fit) | "
+                    f"{_fmt(dm[name], 4)} | {_fmt(dm[name + '_stderr'], 2)} | -"
+                    f" | {_range(dm['exponential_range'])} | {units} | "
+                    + ", ".join(f"{_fmt(v[name])} (I={k})"
+                                for k, v in dm["per_impulse"].items()) + " |")
     dis = laws["d0"]
     lines += ["", "Fit ranges: x/R* for a, b, C, the transition and the velocity exponents; "
               "F_max in N for d0, d1, d2 (" + _range(dis["normalised"]["fit_range"])
@@ -462,26 +494,25 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
                   for k in ("d0", "d1", "d2")) + " (paper 1.23e-4, -3.63e-7, 1.86e-8).", ""]
     a_e, b_e = laws["a"], laws["b"]
     lines += ["Other readings of the same fits:", "",
-              f"- b per contact spacing (4 x/R*): {_fmt(b_e['per_contact'])} "
-              f"(paper 0.256); Eq. 25 at the first contact: "
-              f"{_fmt(a_e['value_at_first_contact'])} (paper's a: 0.0374).",
+              f"- the decay model's b per contact spacing (4 x/R*): "
+              f"{_fmt(dm['b_per_contact'])} (paper 0.256); its Eq. 25 at the first contact: "
+              f"{_fmt(dm['a_at_first_contact'])} (paper's a: 0.0374).",
               "- d's normalised (the paper's statement, E_dis/(F_y alpha_y) against "
               "F_max/F_y): " + ", ".join(
                   f"{k} = {_fmt(laws[k]['normalised']['value'], 4)}" for k in ("d0", "d1", "d2"))
               + "; the same quadratic fitted to the law's exact cycle dissipation: "
               + ", ".join(f"{k} = {_fmt(laws[k]['law_fit']['value'], 4)}"
                           for k in ("d0", "d1", "d2")) + "."]
-    lf = a_e.get("leading_wave_fit")
-    if lf:
-        lines.append(f"- Eq. 25 fitted the paper's way, to the leading pulse only of {lf['run']} "
-                     f"up to where it is caught up (x/R* {_range(lf['fit_range'])}): "
-                     f"a = {_fmt(lf['a'])}, b = {_fmt(lf['b'])} per x/R* "
-                     f"({_fmt(4 * lf['b'])} per contact).")
+    if a_e["value"] is not None:
+        lines.append(f"- a and b fitted the paper's way, to the leading pulse of {a_e['run']} "
+                     f"(x/R* {_range(a_e['fit_range'])}): b = {_fmt(b_e['per_contact'])} per "
+                     f"contact, Eq. 25 at the first contact "
+                     f"{_fmt(a_e['value_at_first_contact'])}.")
     lines.append("")
     lines += ["## Peak-force decay per impulse", "",
               "Each impulse's short-pulse runs pooled (geometric mean), fitted with "
-              "fits.fit_two_regimes; the constants above are the means over impulses, the "
-              "last row one fit to all short-pulse runs together.", "",
+              "fits.fit_two_regimes; the decay model, C and the transition above are the means "
+              "over impulses, the last row one fit to all short-pulse runs together.", "",
               "| impulse (N s) | a | b (per x/R*) | C | transition (nearly as good) | "
               "exponential x/R* | inverse x/R* |", "|---|---|---|---|---|---|---|"]
     rows = [(f"{k}", v) for k, v in laws["decay_per_impulse"].items()]
@@ -560,7 +591,7 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
               f"1/(b e) = {_fmt(c['max_x_exp'])}. Read with b per contact spacing and a at the "
               f"first contact, Eq. 25 gives {_fmt(c['eq25_per_contact_at_xt'])} at the seventh "
               f"contact, within a factor {_fmt(c['ratio_per_contact'])} of Eq. 26, and matches "
-              f"the measured b per contact ({_fmt(b_e['per_contact'])}).",
+              f"the decay model's b per contact ({_fmt(dm['b_per_contact'])}).",
               f"- Eq. 27's d's are stated for E_dis/(F_y alpha_y) against F_max/F_y, but fit "
               f"the law only with E_dis in J and F_max in N: measured in that reading d2 = "
               f"{_fmt(laws['d2']['value'])} J/N^2 (paper {p['d2']:g}); normalised, d2 = "
