@@ -7,8 +7,9 @@ the process's peak resident set):
 
 - ``streaming``: what ``granwave.chain.run_scene`` does, the per-contact results of every
   contact found frame by frame plus the default 200-contact window of histories;
-- ``dense``: the baseline, the whole samples x contacts force matrix read from the same dump
-  (what the analysis held before it streamed), with its column maxima;
+- ``dense``: the baseline, what the analysis did before it streamed: the dump's snapshots
+  read, then the whole samples x contacts force matrix filled from them, with its column
+  maxima;
 - ``import``: only importing granwave and numpy (the floor of the resident set).
 
 Usage::
@@ -55,7 +56,7 @@ def measure(kind: str, beads: int, samples: int, work: Path) -> dict[str, float]
     """Analyse the dump one way, in this (fresh) process; peak memory and wall time."""
     from granwave.chain.run import _collect
     from granwave.core.contacts import ContactIndex
-    from granwave.core.dumps import contact_frames
+    from granwave.core.dumps import contact_values, read_local
 
     scene = scene_for(beads, samples)
     tracemalloc.start()
@@ -65,9 +66,15 @@ def measure(kind: str, beads: int, samples: int, work: Path) -> dict[str, float]
         frames, peak_force = result.times.size, float(result.peak_forces().max())
     elif kind == "dense":
         index = ContactIndex.chain(scene.n_beads)
-        rows = [f.force for f in contact_frames(work / "contacts.dump", index, scene.dt)]
-        forces = np.vstack(rows)
-        del rows
+        snaps = []
+        for snap in read_local(work / "contacts.dump"):
+            if not snaps or snap.step > snaps[-1].step:
+                snaps.append(snap)
+        forces = np.zeros((len(snaps), len(index)))
+        for row, snap in enumerate(snaps):
+            if snap.data.size:
+                k, f = contact_values(snap, index, "force")
+                forces[row, k] = f
         frames, peak_force = forces.shape[0], float(forces.max(axis=0).max())
     else:
         frames, peak_force = 0, 0.0
@@ -121,11 +128,9 @@ def main() -> int:
                      f"{r['max_rss_bytes'] / mib:.1f} | "
                      f"{(r['max_rss_bytes'] - i['max_rss_bytes']) / mib:.1f} | "
                      f"{r['wall_s']:.1f} |")
-    above = (max(d["max_rss_bytes"] - i["max_rss_bytes"], 1.0)
-             / max(s["max_rss_bytes"] - i["max_rss_bytes"], 1.0))
     lines += ["", f"dense / streaming, traced peak: "
-              f"{d['traced_peak_bytes'] / s['traced_peak_bytes']:.1f}x; RSS above import: "
-              f"{above:.1f}x"]
+              f"{d['traced_peak_bytes'] / s['traced_peak_bytes']:.1f}x; the whole-history "
+              f"matrix alone is {d['frames'] * (args.beads - 1) * 8 / mib:.0f} MiB"]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:
