@@ -183,7 +183,7 @@ class ChainScene:
     def impact_load(self) -> ImpactLoad:
         """What the time-step rule needs: the law, the contacts along the chain, the pulse."""
         r = np.asarray(self.radii(), dtype=float)
-        return ImpactLoad(self.law(), self.material.rho, np.column_stack([r[:-1], r[1:]]),
+        return ImpactLoad(self.law(), self.material, np.column_stack([r[:-1], r[1:]]),
                           self.amplitude, self.T)
 
     def variables(self, out: str) -> dict[str, str]:

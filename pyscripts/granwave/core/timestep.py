@@ -1,6 +1,6 @@
 """An automatic time step for an impact, from the time-step study (docs/accuracy.md).
 
-The rule needs only what :class:`ImpactLoad` holds (the law, the bead density, the radii of the
+The rule needs only what :class:`ImpactLoad` holds (the law, the beads' material, the radii of the
 contacts the wave crosses and the pulse), which every scene provides (e.g.
 :meth:`granwave.chain.ChainScene.impact_load`), so it imports no scene.
 
@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from granwave.core.law import ContactLaw
-from granwave.core.material import reduced
+from granwave.core.material import Material, reduced
 
 # error-model constants, fitted by benchmarks/timestep_study.py (docs/accuracy.md) to the
 # largest peak error over every contact whose peak is final (about 43 of the 99 contacts;
@@ -78,8 +78,8 @@ class ImpactLoad:
     ----------
     law : ContactLaw
         The contact law (its model and PAG form decide the jump term).
-    rho : float
-        Bead density (kg/m^3).
+    material : Material
+        The beads' material (their masses).
     pairs : ndarray, shape (contacts, 2)
         Radii of the two beads of each contact the wave crosses (m); row 0 is the contact next
         to the load.
@@ -88,7 +88,7 @@ class ImpactLoad:
     """
 
     law: ContactLaw
-    rho: float
+    material: Material
     pairs: NDArray[np.float64]
     P: float
     T: float
@@ -135,7 +135,7 @@ def expected_peak_force(load: ImpactLoad) -> float:
     """
     law = load.law
     r = np.asarray(load.pairs[0], dtype=float)
-    m1, m2 = 4.0 / 3.0 * math.pi * r**3 * load.rho
+    m1, m2 = load.material.bead_mass(r)
     rstar = float(reduced(r[0], r[1]))
     p = load.P
     impulse = 2.0 * p * load.T / math.pi
@@ -165,7 +165,7 @@ def contact_time(load: ImpactLoad, force: float | None = None) -> float:
     law = load.law
     f1 = expected_peak_force(load) if force is None else force
     r = np.asarray(load.pairs, dtype=float)
-    mass = 4.0 / 3.0 * math.pi * r**3 * load.rho
+    mass = load.material.bead_mass(r)
     rstar = reduced(r[:, 0], r[:, 1])
     mstar = reduced(mass[:, 0], mass[:, 1])
     best = math.inf

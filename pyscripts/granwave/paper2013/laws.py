@@ -100,7 +100,7 @@ def scales(scene: ChainScene) -> Scales:
         raise ValueError(f"the paper's normalisations need equal beads; profile "
                          f"{scene.profile!r} has radii from {min(radii)} to {max(radii)} m")
     m = scene.material
-    rstar = scene.radius / 2.0
+    rstar = scene.radius / 2.0      # R* of two equal beads
     # F_y and alpha_y depend on the material only (Eqs. 2-3), whatever the contact model
     law = m.law("pag")
     tau = scaling.intrinsic_time(m.rho, rstar, m.estar)
