@@ -126,7 +126,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--T", type=_positive_float, default=10e-6, help="pulse duration (s)")
     p.add_argument("--t-end", type=_positive_float, default=400e-6, help="simulated time (s)")
     p.add_argument("--out", type=Path, default=Path("out/chain"), help="output directory")
-    p.add_argument("--figures", action="store_true", help="also write figures")
+    p.add_argument("--figures", action="store_true",
+                   help="also write figures (the x-t map shows the first 200 contacts, or up "
+                        "to the largest of --contacts)")
     p.add_argument("--contacts", type=_contacts, default="5,10,20",
                    help="contacts (1-based) of the force-history figure")
 
@@ -180,6 +182,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _chain(args: argparse.Namespace) -> int:
     from granwave.chain import ChainScene, run_with_progress
+    from granwave.chain.run import WINDOW_CONTACTS
 
     load = {"impulse": args.impulse, "P": None} if args.impulse else {"P": args.P or 20e3}
     try:
@@ -190,7 +193,10 @@ def _chain(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     start = time.perf_counter()
-    result = run_with_progress(scene, args.out / "lammps", f"chain, {scene.n_beads} beads")
+    # the force histories kept whole: the default window, widened to the contacts drawn
+    window = max(WINDOW_CONTACTS, *args.contacts)
+    result = run_with_progress(scene, args.out / "lammps", f"chain, {scene.n_beads} beads",
+                               window_contacts=window)
     wall = time.perf_counter() - start
     summary = {
         "scene": scene.to_dict(),

@@ -73,8 +73,9 @@ class SceneKind:
         The scene class: instances have ``to_dict()`` and ``key_data()`` (plain data), the
         class has ``from_dict()``.
     result_type : type
-        The result class: instances have ``scene``, ``lammps_version`` and ``to_arrays()``
-        (a dict of float arrays), the class has ``from_arrays(scene, arrays, lammps_version)``.
+        The result class: instances have ``scene``, ``thermo`` (columns by name),
+        ``lammps_version`` and ``to_arrays()`` (a dict of float arrays), the class has
+        ``from_arrays(scene, arrays, thermo, lammps_version)``.
     run : callable
         ``run(scene, workdir)``: runs one scene in-process, returns its result (a module-level
         function, so that worker processes can be given it).
