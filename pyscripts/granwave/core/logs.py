@@ -1,6 +1,10 @@
-"""Parse LAMMPS screen or log output."""
+"""Parse LAMMPS screen or log output: thermo columns, loop times and timer breakdowns."""
 
 from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
 
 
 def _blocks(lines: list[str]) -> list[tuple[list[str], list[list[float]]]]:
@@ -59,3 +63,112 @@ def parse_thermo(text: str, last_only: bool = True) -> dict[str, list[float]]:
             for h, v in zip(header, values, strict=True):
                 cols[h].append(v)
     return cols
+
+
+# "Loop time of 0.27 on 2 procs for 2000 steps with 100 atoms", written once per run command
+_LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms",
+                   re.MULTILINE)
+_CPU_USE = re.compile(r"^([-+0-9.eE]+)% CPU use", re.MULTILINE)
+# the sections of LAMMPS' "MPI task timing breakdown" table
+TIMER_SECTIONS = ("Pair", "Bond", "Kspace", "Neigh", "Comm", "Output", "Modify", "Other")
+
+
+@dataclass(frozen=True)
+class RunTiming:
+    """The timer output of one ``run`` command in a LAMMPS log.
+
+    Attributes
+    ----------
+    seconds : float
+        Loop time (wall clock of the time-step loop), from the "Loop time of" line.
+    procs : int
+        MPI ranks.
+    steps : int
+        Time steps of the run.
+    atoms : int
+        Atoms at the end of the run.
+    cpu_use : float
+        The "% CPU use" line (CPU time over loop time, per cent); NaN if absent.
+    sections : dict of str to (float, float)
+        The "MPI task timing breakdown" table: per section (Pair, Neigh, Comm, Modify, Output,
+        Other, ...) the average time over ranks (s) and its share of the loop time (%total).
+        Empty when the run printed no table (``run ... post no``).
+    """
+
+    seconds: float
+    procs: int
+    steps: int
+    atoms: int
+    cpu_use: float = math.nan
+    sections: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+
+def _breakdown(tail: str) -> dict[str, tuple[float, float]]:
+    """The timing breakdown table at the start of ``tail`` (the text after a loop line)."""
+    parts = tail.split("MPI task timing breakdown:", 1)
+    if len(parts) != 2:
+        return {}
+    out: dict[str, tuple[float, float]] = {}
+    for line in parts[1].splitlines()[3:]:
+        if not line.strip():
+            break
+        cells = [c.strip() for c in line.split("|")]
+        # Section | min | avg | max | %varavg | %total ("Other" leaves min, max, %varavg empty)
+        if len(cells) == 6 and cells[0] in TIMER_SECTIONS:
+            out[cells[0]] = (float(cells[2]), float(cells[5]))
+    return out
+
+
+def run_timings(text: str) -> list[RunTiming]:
+    """Timer output of every ``run`` in LAMMPS output, in order.
+
+    Parameters
+    ----------
+    text : str
+        Screen output or the contents of a log file.
+
+    Returns
+    -------
+    list of RunTiming
+        One per "Loop time of" line (empty if there is none). The CPU use and the breakdown
+        table of a run are those printed between its loop line and the next one.
+    """
+    loops = list(_LOOP.finditer(text))
+    out = []
+    for k, m in enumerate(loops):
+        tail = text[m.end() : loops[k + 1].start() if k + 1 < len(loops) else len(text)]
+        cpu = _CPU_USE.search(tail)
+        out.append(RunTiming(float(m.group(1)), int(m.group(2)), int(m.group(3)),
+                             int(m.group(4)), float(cpu.group(1)) if cpu else math.nan,
+                             _breakdown(tail)))
+    return out
+
+
+def loop_time(text: str, which: str = "sum") -> float:
+    """Loop time (s) of the runs in LAMMPS output.
+
+    Parameters
+    ----------
+    text : str
+        Screen output or the contents of a log file.
+    which : {"sum", "last"}
+        ``"sum"``: the total over every run (a run split into chunks, as
+        :func:`granwave.core.runtime.run_input` does, prints one loop line per chunk);
+        ``"last"``: the last run only.
+
+    Returns
+    -------
+    float
+        Seconds.
+
+    Raises
+    ------
+    ValueError
+        If the text has no "Loop time of" line, or ``which`` is neither "sum" nor "last".
+    """
+    if which not in ("sum", "last"):
+        raise ValueError(f"which must be 'sum' or 'last', got {which!r}")
+    runs = run_timings(text)
+    if not runs:
+        raise ValueError("no 'Loop time of' line in the LAMMPS output")
+    return runs[-1].seconds if which == "last" else math.fsum(r.seconds for r in runs)
