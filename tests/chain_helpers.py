@@ -5,7 +5,8 @@ lattice, atoms, pair style); instead of the force pulse, bead 1 (a lighter strik
 starts with speed ``v0`` toward the chain;
 :func:`chain_dynamics` holds what a restart file does not store (neighbor settings, time step,
 fixes, computes, thermo, dumps), so that the same lines can follow ``read_restart``.
-The parsers read the ``dump local`` / ``dump custom`` files these commands write.
+The parsers turn the ``dump local`` / ``dump custom`` files these commands write, read by the
+package's readers (:mod:`granwave.core.dumps`), into the dictionaries the tests compare.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from granwave.core.dumps import read_atoms as dump_atoms
+from granwave.core.dumps import read_local
 from tests.conftest import BRASS
 
 FloatArray = npt.NDArray[np.float64]
@@ -128,48 +131,34 @@ def chain_dynamics(
     )
 
 
-def _blocks(path: Path) -> list[list[str]]:
-    """Split a LAMMPS dump file into snapshots (lists of lines after ITEM: TIMESTEP)."""
-    text = path.read_text()
-    return [chunk.splitlines() for chunk in text.split("ITEM: TIMESTEP\n")[1:]]
-
-
 def read_contacts(path: Path) -> dict[int, ContactRows]:
-    """Per-contact dump -> {step: {(smaller ID, larger ID): [p1..p5]}}."""
+    """Per-contact dump -> {step: {(smaller ID, larger ID): [p1..p5]}} (through the package's
+    ``dump local`` reader, :func:`granwave.core.dumps.read_local`)."""
     snapshots: dict[int, ContactRows] = {}
-    for lines in _blocks(path):
-        step = int(lines[0])
-        count = int(lines[2])
-        header = lines[7].split()[2:]
-        first = header.index("c_pid[1]")
+    for frame in read_local(path):
+        first = frame.columns.index("c_pid[1]")
         rows: ContactRows = {}
-        for line in lines[8 : 8 + count]:
-            values = line.split()[first:]
-            a, b = int(float(values[0])), int(float(values[1]))
+        for values in frame.data:
+            a, b = int(values[first]), int(values[first + 1])
             key = (min(a, b), max(a, b))
             if key in rows:
-                raise AssertionError(f"contact {key} listed twice at step {step}")
-            rows[key] = np.array([float(v) for v in values[2:]])
-        snapshots[step] = rows
+                raise AssertionError(f"contact {key} listed twice at step {frame.step}")
+            rows[key] = values[first + 2 :].copy()
+        snapshots[frame.step] = rows
     return snapshots
 
 
 def read_atoms(path: Path) -> dict[int, FloatArray]:
-    """Per-atom dump (sorted by id) -> {step: array of rows [id, columns...]}."""
-    snapshots: dict[int, FloatArray] = {}
-    for lines in _blocks(path):
-        step = int(lines[0])
-        count = int(lines[2])
-        rows = np.array([[float(v) for v in line.split()] for line in lines[8 : 8 + count]])
-        snapshots[step] = rows[np.argsort(rows[:, 0])]
-    return snapshots
+    """Per-atom dump -> {step: array of rows [id, columns...] sorted by id} (through the
+    package's per-atom reader, :func:`granwave.core.dumps.read_atoms`)."""
+    return {frame.step: frame.data[np.argsort(frame.data[:, 0])] for frame in dump_atoms(path)}
 
 
 def box_x(path: Path) -> dict[int, tuple[float, float]]:
-    """x bounds of the box at each snapshot of a dump file."""
+    """x bounds of the box at each snapshot of a per-atom dump file."""
     return {
-        int(lines[0]): (float(lines[4].split()[0]), float(lines[4].split()[1]))
-        for lines in _blocks(path)
+        frame.step: (float(frame.box[0, 0]), float(frame.box[0, 1]))
+        for frame in dump_atoms(path)
     }
 
 
