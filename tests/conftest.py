@@ -13,10 +13,15 @@ from typing import Any
 import pytest
 
 from granwave.core.logs import parse_thermo
+from granwave.core.plugin import input_path
 from granwave.core.runtime import new_lammps
 
 ROOT = Path(__file__).resolve().parents[1]
-INPUTS = ROOT / "inputs"
+# the repository's inputs; tests run the installed copies (INPUTS), which
+# tests/test_plugin_loading.py checks to be byte for byte these
+REPO_INPUTS = ROOT / "inputs"
+# the inputs installed with the package, as the driver and the benchmarks run them
+INPUTS = Path(input_path("chain.in")).parent
 BIN = Path(sys.executable).parent
 
 # the paper's brass beads (Sect. 3.2)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from granwave.core.plugin import LAW_LIBRARY, PLUGIN_NAME, input_path, mpi_library, plugin_dir
 from granwave.core.runtime import new_lammps
-from tests.conftest import INPUTS, run_lmp
+from tests.conftest import REPO_INPUTS, run_lmp
 
 
 def test_installed_files() -> None:
@@ -17,9 +17,13 @@ def test_installed_files() -> None:
     lib = Path(plugin_dir())
     assert (lib / PLUGIN_NAME).is_file()
     assert (lib / LAW_LIBRARY).is_file()
-    # the installed inputs are the repository's (the driver must run the same chain)
-    for name in ("chain.in", "two_bead.in"):
-        assert Path(input_path(name)).read_text() == (INPUTS / name).read_text()
+    # the installed inputs are the repository's, byte for byte (tests, benchmarks and the
+    # driver run the installed copies, so an out-of-date install must fail here)
+    names = sorted(p.name for p in REPO_INPUTS.glob("*.in"))
+    assert {"chain.in", "two_bead.in"} <= set(names)
+    for name in names:
+        assert Path(input_path(name)).read_bytes() == (REPO_INPUTS / name).read_bytes(), (
+            f"installed {name} differs from inputs/{name}: reinstall (pip install .)")
 
 
 def test_lmp_lists_plugin(tmp_path: Path) -> None:
