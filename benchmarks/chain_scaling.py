@@ -1,9 +1,9 @@
 """Cost of the chain against its length, and 2 MPI ranks against 1 on the longest chain.
 
-Runs ``inputs/chain.in`` (pag, the paper's 20 kN / 10 us pulse, 5 ns step) with the ``lmp``
-console script for N = 1e2 ... 1e5 beads and a fixed number of steps, interleaving repeats, and
-reports the loop time per atom-step with LAMMPS' timer breakdown. Linear cost means a constant
-time per atom-step. Usage::
+Runs the installed ``inputs/chain.in`` (pag, the paper's 20 kN / 10 us pulse, 5 ns step) with
+the ``lmp`` console script for N = 1e2 ... 1e5 beads and a fixed number of steps, interleaving
+repeats, and reports the loop time per atom-step with LAMMPS' timer breakdown. Linear cost
+means a constant time per atom-step. Usage::
 
     python benchmarks/chain_scaling.py --steps 2000 --repeats 3 --out /tmp/scaling.md
 """
@@ -11,7 +11,7 @@ time per atom-step. Usage::
 from __future__ import annotations
 
 import argparse
-import re
+import math
 import shutil
 import statistics
 import subprocess
@@ -19,7 +19,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from granwave.core.logs import run_timings
+from granwave.core.plugin import input_path
+
 BIN = Path(sys.executable).parent
 SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Output", "Other")
 
@@ -28,18 +30,16 @@ def run(n: int, steps: int, nprocs: int, workdir: Path) -> dict[str, float]:
     """One run; return loop time (s) and the %total of each timer section."""
     dt = 5e-9
     log = workdir / f"log.{n}.{nprocs}"
-    cmd = [str(BIN / "lmp"), "-in", str(ROOT / "inputs" / "chain.in"), "-log", str(log),
+    cmd = [str(BIN / "lmp"), "-in", input_path("chain.in"), "-log", str(log),
            "-screen", "none", "-var", "N", str(n), "-var", "t_end", repr(steps * dt),
            "-var", "thermo_every", str(steps)]
     if nprocs > 1:
         cmd = [shutil.which("mpiexec", path=str(BIN)) or "mpiexec", "-n", str(nprocs), *cmd]
     subprocess.run(cmd, check=True, cwd=workdir, capture_output=True, text=True)
-    text = log.read_text()
-    loop = float(re.search(r"Loop time of (\S+) on", text).group(1))  # type: ignore[union-attr]
-    out = {"loop": loop}
+    timing = run_timings(log.read_text())[-1]
+    out = {"loop": timing.seconds}
     for name in SECTIONS:
-        match = re.search(rf"^{name}\s+\|.*\|\s*(\S+)\s*$", text, re.M)
-        out[name] = float(match.group(1)) if match else float("nan")
+        out[name] = timing.sections.get(name, (math.nan, math.nan))[1]
     return out
 
 
