@@ -1,8 +1,8 @@
 """What each optional piece of a chain run costs, measured in one script.
 
-Every case is ``inputs/chain.in`` (1000 beads, pag, 20 kN / 10 us, 5 ns, 20000 steps) with one
-thing changed; cases run interleaved, and each is reported as its loop time over the baseline's
-in the same round (median [min-max] over rounds). Usage::
+Every case is the installed ``inputs/chain.in`` (1000 beads, pag, 20 kN / 10 us, 5 ns, 20000
+steps) with one thing changed by a ``-var`` setting; cases run interleaved, and each is reported
+as its loop time over the baseline's in the same round (median [min-max] over rounds). Usage::
 
     python benchmarks/optional_costs.py --repeats 5 --out /tmp/costs.md
 """
@@ -10,47 +10,42 @@ in the same round (median [min-max] over rounds). Usage::
 from __future__ import annotations
 
 import argparse
-import re
 import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-BIN = Path(sys.executable).parent
-CHAIN = (ROOT / "inputs" / "chain.in").read_text()
+from granwave.core.logs import loop_time
+from granwave.core.plugin import input_path
 
-# name -> (what it is, -var settings, text replacements in chain.in)
-CASES: dict[str, tuple[str, dict[str, str], list[tuple[str, str]]]] = {
-    "baseline": ("pag, thermo every 1000 steps, no dumps", {}, []),
-    "hertz": ("hertz: no contact history at all", {"model": "hertz"}, []),
+BIN = Path(sys.executable).parent
+
+# name -> (what it is, -var settings of chain.in)
+CASES: dict[str, tuple[str, dict[str, str]]] = {
+    "baseline": ("pag, thermo every 1000 steps, no dumps", {}),
+    "hertz": ("hertz: no contact history at all", {"model": "hertz"}),
     "thermo every 10": ("energies and the dissipation sum every 10 steps",
-                        {"thermo_every": "10"}, []),
+                        {"thermo_every": "10"}),
     "dump local every 100": ("per-contact p1..p5 and atom IDs every 100 steps",
-                             {"dump_every": "100"}, []),
-    "dump atoms every 100": ("per-atom id x vx fx every 100 steps", {"atoms_every": "100"}, []),
-    "fix nve/sphere": ("integrating rotations too", {},
-                       [("fix            move all nve\n", "fix            move all nve/sphere\n")]),
+                             {"dump_every": "100"}),
+    "dump atoms every 100": ("per-atom id x vx fx every 100 steps", {"atoms_every": "100"}),
+    "fix nve/sphere": ("integrating rotations too", {"integrator": "nve/sphere"}),
     "fix addforce + variable": (
-        "the pulse as fix addforce with an equal-style variable (work not tallied)", {},
-        [("fix            pulse first halfsine ${P} ${T}\nvariable       work equal f_pulse\n",
-          'variable       fpulse equal "(time <= v_T) * v_P * sin(PI * time / v_T)"\n'
-          "fix            pulse first addforce v_fpulse 0.0 0.0\nvariable       work equal 0\n")]),
+        "the pulse as fix addforce with an equal-style variable (work not tallied)",
+        {"pulse": "addforce"}),
 }
 
 
-def loop_time(script: Path, variables: dict[str, str], workdir: Path) -> float:
-    """Loop time (s) of one run of ``script``."""
+def run_case(variables: dict[str, str], workdir: Path) -> float:
+    """Loop time (s) of one run of chain.in with these ``-var`` settings."""
     log = workdir / "log.lammps"
-    cmd = [str(BIN / "lmp"), "-in", str(script), "-log", str(log), "-screen", "none",
+    cmd = [str(BIN / "lmp"), "-in", input_path("chain.in"), "-log", str(log), "-screen", "none",
            "-var", "N", "1000", "-var", "t_end", "1e-4", "-var", "out", str(workdir)]
     for key, value in variables.items():
         cmd += ["-var", key, value]
     subprocess.run(cmd, check=True, cwd=workdir, capture_output=True, text=True)
-    match = re.search(r"Loop time of (\S+) on", log.read_text())
-    assert match, log.read_text()[-500:]
-    return float(match.group(1))
+    return loop_time(log.read_text())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,18 +59,10 @@ def main(argv: list[str] | None = None) -> int:
     times: dict[str, list[float]] = {name: [] for name in CASES}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        scripts = {}
-        for name, (_, _, edits) in CASES.items():
-            text = CHAIN
-            for old, new in edits:
-                assert old in text, f"case {name}: chain.in no longer contains {old!r}"
-                text = text.replace(old, new)
-            scripts[name] = work / f"{abs(hash(name))}.in"
-            scripts[name].write_text(text)
         names = list(CASES)
         for r in range(args.repeats):
             order = names[r % len(names):] + names[: r % len(names)]
-            this = {n: loop_time(scripts[n], CASES[n][1], work) for n in order}
+            this = {n: run_case(CASES[n][1], work) for n in order}
             for n in names:
                 times[n].append(this[n])
                 ratios[n].append(this[n] / this["baseline"])
