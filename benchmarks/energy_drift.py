@@ -1,9 +1,9 @@
 """Energy drift of an elastic ring of beads over 1e7 time steps.
 
-A periodic 1-D ring of N Hertz beads (the paper's brass, just touching), bead 1 launched at
-v0: waves circulate for ever, so contacts keep closing and opening. The total energy should
-only fluctuate (velocity Verlet is symplectic); this reports its fluctuation and its drift (the
-slope of a linear fit) over the run. Usage::
+A periodic 1-D ring of N Hertz beads (the paper's brass, just touching; ``inputs/chain.in``
+with ``boundary_x p``), bead 1 launched at v0 (m/s): waves circulate for ever, so contacts keep
+closing and opening. The total energy should only fluctuate (velocity Verlet is symplectic);
+this reports its fluctuation and its drift (the slope of a linear fit) over the run. Usage::
 
     python benchmarks/energy_drift.py --steps 10000000 --out /tmp/drift.md
 """
@@ -11,51 +11,33 @@ slope of a linear fit) over the run. Usage::
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 from granwave.core.logs import parse_thermo
-from granwave.core.runtime import new_lammps
-
-R, RHO, E, NU = 4.7625e-3, 8500.0, 115e9, 0.30
+from granwave.core.plugin import input_path
+from granwave.core.runtime import run_input
 
 
 def ring(n: int, v0: float, dt: float, steps: int, every: int, log: Path) -> dict[str, list]:
-    """Run the ring; return its thermo columns (Step, KinEng-like c_ke, PotEng)."""
-    lmp = new_lammps(["-log", str(log), "-screen", "none", "-nocite"])
-    d = 2 * R
-    try:
-        lmp.commands_string(f"""
-units si
-atom_style sphere
-newton off
-boundary p f f
-lattice custom {d} a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0 0 0
-region box block 0 {n} -1 1 -1 1 units lattice
-create_box 1 box
-region line block 0 {n} -0.5 0.5 -0.5 0.5 units lattice
-create_atoms 1 region line
-set type 1 diameter {d}
-set type 1 density {RHO}
-velocity all set 0 0 0
-group first id 1
-velocity first set {v0} 0 0
-pair_style gran/ep
-pair_coeff 1 1 hertz {E} {NU}
-neighbor {0.1 * R} bin
-fix move all nve
-timestep {dt}
-compute ke all ke
-thermo_style custom step c_ke pe
-thermo_modify format float %.15g
-thermo {every}
-run {steps}
-""")
-    finally:
-        lmp.close()
-    return parse_thermo(log.read_text())
+    """Run the ring; return its thermo columns on the sampling grid (Step, c_ke, PotEng, ...).
+
+    The ring is the installed ``inputs/chain.in`` with ``boundary_x p`` (periodic along the
+    chain), ``model hertz``, ``pulse none``, bead 1 launched at ``v0`` (m/s) and no gap between
+    the beads (``gap_rel 0``: bead N touches bead 1 across the boundary), thermo with 15
+    significant digits.
+    """
+    variables = {"N": str(n), "model": "hertz", "boundary_x": "p", "pulse": "none",
+                 "v0": repr(v0), "gap_rel": "0", "dt": repr(dt), "t_end": repr(steps * dt),
+                 "thermo_every": str(every), "thermo_digits": "15", "out": str(log.parent)}
+    run_input(input_path("chain.in"), variables, steps, log)
+    cols = parse_thermo(log.read_text(), last_only=False)
+    # the run is issued in chunks, each of which also prints its last step: keep the grid
+    keep = [k for k, s in enumerate(cols["Step"]) if round(s) % every == 0]
+    return {h: [v[k] for k in keep] for h, v in cols.items()}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,14 +45,20 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--beads", type=int, default=20)
-    ap.add_argument("--v0", type=float, default=1.0, help="launch speed of bead 1 (m/s)")
+    # the runs in docs/stability.md gave "velocity first set 1 0 0" in LAMMPS' default lattice
+    # units, i.e. 1 lattice spacing (2R = 9.525 mm) per second; this default repeats them
+    ap.add_argument("--v0", type=float, default=9.525e-3,
+                    help="launch speed of bead 1 (m/s; default 9.525e-3, as in the runs of "
+                         "docs/stability.md)")
     ap.add_argument("--dt", type=float, default=5e-9)
     ap.add_argument("--steps", type=int, default=10_000_000)
     ap.add_argument("--every", type=int, default=10_000, help="steps between energy samples")
     ap.add_argument("--out", type=Path)
     args = ap.parse_args(argv)
     start = time.perf_counter()
-    cols = ring(args.beads, args.v0, args.dt, args.steps, args.every, Path("/tmp/drift.log"))
+    with tempfile.TemporaryDirectory(prefix="granwave_drift_") as tmp:
+        cols = ring(args.beads, args.v0, args.dt, args.steps, args.every,
+                    Path(tmp) / "log.lammps")
     wall = time.perf_counter() - start
     total = np.array(cols["c_ke"]) + np.array(cols["PotEng"])
     e0 = total[0]
