@@ -1,24 +1,29 @@
 """Loop cost per atom-step of ``pair gran/ep`` against LAMMPS' ``gran/hertz/history``.
 
-Every case runs the same 1-D chain: the paper's brass beads (R = 4.7625 mm, density 8500,
-E = 115 GPa, nu = 0.3, sigma_y = 550 MPa) along x, just touching, hit on bead 1 by the
-half-sine force ``P sin(pi t / T)`` (``fix addforce``), integrated by ``fix nve`` with
-``newton off``, ``comm_modify vel yes`` and one set of neighbor settings. Only the pair style
-(and, for one case, a per-contact ``dump local``) differs between cases:
+Every case runs the same 1-D chain, ``inputs/chain.in`` (the installed copy) with ``-var``
+settings: the paper's brass beads (R = 4.7625 mm, density 8500, E = 115 GPa, nu = 0.3,
+sigma_y = 550 MPa) along x, just touching, hit on bead 1 by the half-sine force
+``P sin(pi t / T)`` (``pulse addforce``: ``fix addforce`` with an equal-style variable, as
+in the measurements of docs/performance.md), integrated by ``fix nve`` with ``newton off``,
+``comm_modify vel yes`` (``comm_vel yes``, which gran/hertz/history needs, for every case)
+and one set of neighbor settings. Only the pair style (``model``) and, for one case, a
+per-contact ``dump local`` differ between cases:
 
 ``hertz/history``
-    the built-in ``pair_style gran/hertz/history`` with the same Hertz stiffness,
-    ``kn = 4/3 E*``, ``E* = E / (2 (1 - nu^2))``, and no damping, friction or tangential
-    stiffness;
+    ``model hertz/history``: the built-in ``pair_style gran/hertz/history`` with the same
+    Hertz stiffness, ``kn = 4/3 E*``, ``E* = E / (2 (1 - nu^2))``, and no damping, friction
+    or tangential stiffness;
 ``hertz``, ``thornton``, ``pag``
     ``pair_style gran/ep`` with that model;
 ``pag+dump``
-    ``pag`` plus one ``dump local`` of ``compute pair/local p1 .. p5`` and
-    ``compute property/local patom1 patom2`` (both ``cutoff radius``) every 100 steps.
+    ``pag`` plus chain.in's ``dump local`` of ``compute pair/local p1 .. p5`` and
+    ``compute property/local patom1 patom2`` (both ``cutoff radius``) every 100 steps
+    (``dump_every``).
 
 Each case is a separate LAMMPS process (the wheel's native ``lmp``, loading a copy of the
-installed ``granwaveplugin.so`` taken at start) writing its own log; the "Loop time of"
-line and the "MPI task timing breakdown" table are parsed from it. Cases are interleaved
+installed ``granwaveplugin.so`` and running a copy of the installed ``chain.in``, both taken
+at start) writing its own log; the "Loop time of" line and the "MPI task timing breakdown"
+table are read from it by :func:`granwave.core.logs.run_timings`. Cases are interleaved
 (A B C D ..., rotated by one each round) and every round gives one ratio to
 ``hertz/history``; the report gives medians and min-max spreads. Before timing, untimed
 runs check that the two Hertz implementations integrate the same motion (peak contact force
@@ -51,6 +56,9 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from granwave.core.logs import run_timings
+from granwave.core.plugin import input_path
 
 # the paper's brass chain and pulse (SI units)
 RADIUS = 4.7625e-3
@@ -98,15 +106,12 @@ class Case:
     ----------
     name : str
         Label used in the report.
-    pair : tuple of str
-        The ``pair_style`` and ``pair_coeff`` commands.
-    dump_every : int
-        Steps between per-contact ``dump local`` snapshots (0: no dump).
+    variables : dict of str to str
+        The ``-var`` settings of chain.in that make this case (on top of :func:`chain_variables`).
     """
 
     name: str
-    pair: tuple[str, ...]
-    dump_every: int = 0
+    variables: dict[str, str]
 
 
 def make_cases(dump_every: int) -> list[Case]:
@@ -122,104 +127,56 @@ def make_cases(dump_every: int) -> list[Case]:
     list of Case
         ``hertz/history``, ``hertz``, ``thornton``, ``pag`` and ``pag+dump``.
     """
-    builtin = (
-        f"pair_style gran/hertz/history {hertz_kn():.17g} 0.0 0.0 0.0 0.0 0",
-        "pair_coeff * *",
-    )
-    ep_hertz = ("pair_style gran/ep", f"pair_coeff 1 1 hertz {YOUNG:g} {POISSON:g}")
-
-    def plastic(model: str) -> tuple[str, ...]:
-        """Return the gran/ep commands of one elasto-plastic model."""
-        return ("pair_style gran/ep", f"pair_coeff 1 1 {model} {YOUNG:g} {POISSON:g} {SIGMA_Y:g}")
-
     return [
-        Case(BASELINE, builtin),
-        Case("hertz", ep_hertz),
-        Case("thornton", plastic("thornton")),
-        Case("pag", plastic("pag")),
-        Case("pag+dump", plastic("pag"), dump_every=dump_every),
+        Case(BASELINE, {"model": "hertz/history"}),
+        Case("hertz", {"model": "hertz"}),
+        Case("thornton", {"model": "thornton"}),
+        Case("pag", {"model": "pag"}),
+        Case("pag+dump", {"model": "pag", "dump_every": str(dump_every)}),
     ]
 
 
-def chain_input(case: Case, n_beads: int, steps: int, workdir: Path, check: bool = False) -> str:
-    """Build the LAMMPS input of one case.
+def chain_variables(case: Case, n_beads: int, steps: int, workdir: Path) -> dict[str, str]:
+    """The ``-var`` settings of chain.in for one case.
 
     Parameters
     ----------
     case : Case
-        Pair style and dump setting.
+        The case.
     n_beads : int
         Beads in the chain.
     steps : int
         Time steps to run.
     workdir : Path
         Directory for dump files.
-    check : bool, optional
-        Add the (untimed) fairness diagnostics: the largest contact force of every step,
-        from ``compute pair/local force``, kept by ``fix vector`` and printed at the end
-        with the final kinetic energy.
 
     Returns
     -------
-    str
-        The input script.
+    dict of str to str
+        Name to value.
     """
-    d = 2.0 * RADIUS
-    lines = [
-        "units si",
-        "atom_style sphere",
-        "atom_modify map array",
-        "newton off",
-        "dimension 3",
-        "boundary s f f",
-        "processors * 1 1",
-        # gran/hertz/history needs ghost velocities; every case gets the same setting
-        "comm_modify vel yes",
-        f"lattice custom {d:.17g} a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0 0 0",
-        f"region box block -0.5 {n_beads - 0.5} -1 1 -1 1 units lattice",
-        "create_box 1 box",
-        f"region line block -0.5 {n_beads - 0.5} -0.5 0.5 -0.5 0.5 units lattice",
-        "create_atoms 1 region line",
-        f"set type 1 diameter {d:.17g}",
-        f"set type 1 density {DENSITY:g}",
-        "group first id 1",
-        *case.pair,
-        f"neighbor {0.1 * RADIUS:.17g} bin",
-        "neigh_modify every 1 delay 0 check yes",
-        f"timestep {TIMESTEP:g}",
-        "fix move all nve",
-        f'variable force equal "(time <= {DURATION:g}) * {AMPLITUDE:g} * sin(PI * time / '
-        f'{DURATION:g})"',
-        "fix pulse first addforce v_force 0.0 0.0",
-        "compute ke all ke",
-        "thermo_style custom step time c_ke",
-        "thermo_modify format float %.12g",
-        "thermo 1000",
-    ]
-    if case.dump_every > 0:
-        lines += [
-            "compute pid all property/local patom1 patom2 cutoff radius",
-            "compute contact all pair/local p1 p2 p3 p4 p5 cutoff radius",
-            f"dump contacts all local {case.dump_every} {workdir / 'contacts.dump'} index "
-            "c_pid[1] c_pid[2] c_contact[1] c_contact[2] c_contact[3] c_contact[4] "
-            "c_contact[5]",
-            "dump_modify contacts format float %.12g",
-        ]
-    if check:
-        lines += [
-            "compute cforce all pair/local force cutoff radius",
-            "compute fmax all reduce max c_cforce inputs local",
-            "variable fmax equal c_fmax",
-            "fix peak all vector 1 v_fmax",
-        ]
-    lines.append(f"run {steps}")
-    if check:
-        lines += [
-            "variable peak equal max(f_peak)",
-            "variable kefinal equal c_ke",
-            'print "CHECK peak_force ${peak} ke ${kefinal}"',
-        ]
-    return "\n".join(lines) + "\n"
+    common = {
+        "N": str(n_beads), "R": repr(RADIUS), "rho": repr(DENSITY), "E": repr(YOUNG),
+        "nu": repr(POISSON), "sigma_y": repr(SIGMA_Y), "P": repr(AMPLITUDE),
+        "T": repr(DURATION), "dt": repr(TIMESTEP), "t_end": repr(steps * TIMESTEP),
+        "pulse": "addforce", "comm_vel": "yes", "thermo_every": "1000", "out": str(workdir),
+    }
+    return {**common, **case.variables}
+
+
+# the (untimed) fairness diagnostics, run after chain.in has set everything up (-var run no):
+# the largest contact force of every step, from compute pair/local force, kept by fix vector
+# and printed at the end with the final kinetic energy
+CHECK_COMMANDS = """\
+compute        cforce all pair/local force cutoff radius
+compute        fmax all reduce max c_cforce inputs local
+variable       fmax equal c_fmax
+fix            peak all vector 1 v_fmax
+run            ${steps}
+variable       peak equal max(f_peak)
+variable       kefinal equal c_ke
+print          "CHECK peak_force ${peak} ke ${kefinal}"
+"""
 
 
 @dataclass
@@ -244,9 +201,7 @@ class Timing:
     percent: dict[str, float] = field(default_factory=dict)
 
 
-_LOOP = re.compile(r"^Loop time of (\S+) on \d+ procs for (\d+) steps", re.MULTILINE)
 _NUMBER = r"([-+0-9.eE]+)"
-_CPU_USE = re.compile(rf"^{_NUMBER}% CPU use", re.MULTILINE)
 
 
 def parse_log(text: str) -> Timing:
@@ -267,30 +222,16 @@ def parse_log(text: str) -> Timing:
     ValueError
         If the log has no "Loop time of" line or no breakdown table.
     """
-    loops = list(_LOOP.finditer(text))
-    if not loops:
+    runs = run_timings(text)
+    if not runs:
         raise ValueError("no 'Loop time of' line in the LAMMPS log")
-    tail = text[loops[-1].start() :]
-    timing = Timing(loop=float(loops[-1].group(1)))
-    cpu = _CPU_USE.search(tail)
-    if cpu is not None:
-        timing.cpu_use = float(cpu.group(1))
-    table = tail.split("MPI task timing breakdown:", 1)
-    if len(table) != 2:
-        raise ValueError("no 'MPI task timing breakdown' table in the LAMMPS log")
-    for line in table[1].splitlines()[3:]:
-        if not line.strip():
-            break
-        cells = [c.strip() for c in line.split("|")]
-        if cells[0] not in SECTIONS:
-            continue
-        # Section | min | avg | max | %varavg | %total ("Other" leaves min, max, %varavg empty)
-        timing.seconds[cells[0]] = float(cells[2])
-        timing.percent[cells[0]] = float(cells[5])
-    missing = [s for s in SECTIONS if s not in timing.percent]
+    last = runs[-1]
+    missing = [s for s in SECTIONS if s not in last.sections]
     if missing:
         raise ValueError(f"timing breakdown lacks sections {missing}")
-    return timing
+    return Timing(loop=last.seconds, cpu_use=last.cpu_use,
+                  seconds={s: last.sections[s][0] for s in SECTIONS},
+                  percent={s: last.sections[s][1] for s in SECTIONS})
 
 
 @dataclass(frozen=True)
@@ -395,7 +336,8 @@ def console_runner(exe: str) -> Runner:
     return Runner(exe, dict(os.environ), f"as found by {exe}")
 
 
-def run_lammps(runner: Runner, script: str, workdir: Path, tag: str, tries: int = 3) -> str:
+def run_lammps(runner: Runner, script: Path, variables: dict[str, str], workdir: Path, tag: str,
+               tries: int = 3) -> str:
     """Run one LAMMPS input in its own process and return its log.
 
     A failed run is retried after a pause (the package may be reinstalled meanwhile).
@@ -404,10 +346,12 @@ def run_lammps(runner: Runner, script: str, workdir: Path, tag: str, tries: int 
     ----------
     runner : Runner
         How to start LAMMPS.
-    script : str
-        Input script text.
+    script : Path
+        The input script.
+    variables : dict of str to str
+        Its ``-var`` settings.
     workdir : Path
-        Directory for the input and the log.
+        Directory for the log.
     tag : str
         File name stem.
     tries : int, optional
@@ -424,10 +368,10 @@ def run_lammps(runner: Runner, script: str, workdir: Path, tag: str, tries: int 
         If LAMMPS exits with an error on every attempt, or loads the plugin from elsewhere
         than ``runner.plugin_dir``.
     """
-    infile = workdir / f"{tag}.in"
     logfile = workdir / f"{tag}.log"
-    infile.write_text(script)
-    cmd = [runner.exe, "-in", str(infile), "-log", str(logfile), "-screen", "none", "-nocite"]
+    cmd = [runner.exe, "-in", str(script), "-log", str(logfile), "-screen", "none", "-nocite"]
+    for key, value in variables.items():
+        cmd += ["-var", key, value]
     message = ""
     for attempt in range(1, tries + 1):
         logfile.unlink(missing_ok=True)
@@ -449,14 +393,16 @@ def run_lammps(runner: Runner, script: str, workdir: Path, tag: str, tries: int 
 
 
 def fairness_check(
-    runner: Runner, cases: Sequence[Case], n_beads: int, steps: int, workdir: Path
+    runner: Runner, chain: Path, cases: Sequence[Case], n_beads: int, steps: int, workdir: Path
 ) -> dict[str, tuple[float, float]]:
-    """Run each case once, untimed, with the contact-force diagnostics.
+    """Run each case once, untimed, with the contact-force diagnostics (:data:`CHECK_COMMANDS`).
 
     Parameters
     ----------
     runner : Runner
         How to start LAMMPS.
+    chain : Path
+        The chain input (a copy of the installed ``chain.in``).
     cases : sequence of Case
         Cases to check.
     n_beads, steps : int
@@ -470,10 +416,12 @@ def fairness_check(
         Per case: the largest contact force of the run (N) and the final kinetic energy (J).
     """
     out: dict[str, tuple[float, float]] = {}
+    script = workdir / "check.in"
+    script.write_text(f"include        {chain}\n{CHECK_COMMANDS}")
     for case in cases:
         tag = "check_" + case.name.replace("/", "_").replace("+", "_")
-        script = chain_input(case, n_beads, steps, workdir, check=True)
-        log = run_lammps(runner, script, workdir, tag)
+        variables = {**chain_variables(case, n_beads, steps, workdir), "run": "no"}
+        log = run_lammps(runner, script, variables, workdir, tag)
         match = re.search(rf"^CHECK peak_force {_NUMBER} ke {_NUMBER}", log, re.MULTILINE)
         if match is None:
             raise RuntimeError(f"no CHECK line in the log of {case.name}")
@@ -498,7 +446,8 @@ def spread(values: Sequence[float]) -> tuple[float, float, float]:
 
 
 def benchmark(
-    runner: Runner, cases: Sequence[Case], n_beads: int, steps: int, repeats: int, workdir: Path
+    runner: Runner, chain: Path, cases: Sequence[Case], n_beads: int, steps: int, repeats: int,
+    workdir: Path
 ) -> dict[str, list[Timing]]:
     """Time every case ``repeats`` times, interleaved and rotated round by round.
 
@@ -506,6 +455,8 @@ def benchmark(
     ----------
     runner : Runner
         How to start LAMMPS.
+    chain : Path
+        The chain input (a copy of the installed ``chain.in``).
     cases : sequence of Case
         Cases to time.
     n_beads, steps, repeats : int
@@ -519,12 +470,12 @@ def benchmark(
         Per case, one timing per round, in round order.
     """
     results: dict[str, list[Timing]] = {c.name: [] for c in cases}
-    scripts = {c.name: chain_input(c, n_beads, steps, workdir) for c in cases}
+    variables = {c.name: chain_variables(c, n_beads, steps, workdir) for c in cases}
     for rnd in range(repeats):
         shift = rnd % len(cases)
         for case in list(cases[shift:]) + list(cases[:shift]):
             tag = "time_" + case.name.replace("/", "_").replace("+", "_")
-            timing = parse_log(run_lammps(runner, scripts[case.name], workdir, tag))
+            timing = parse_log(run_lammps(runner, chain, variables[case.name], workdir, tag))
             results[case.name].append(timing)
         loops = ", ".join(f"{c.name} {results[c.name][-1].loop:.3f}" for c in cases)
         print(f"round {rnd + 1}/{repeats}: loop s: {loops}", file=sys.stderr, flush=True)
@@ -746,15 +697,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         workdir.mkdir(parents=True, exist_ok=True)
         workdir = workdir.resolve()
         runner = console_runner(args.lmp) if args.lmp else snapshot_runner(workdir)
+        # one copy of the installed chain.in for every run, as for the plugin
+        chain = workdir / "chain.in"
+        shutil.copy2(input_path("chain.in"), chain)
+        chain_info = (f"copy of {input_path('chain.in')} taken at start, "
+                      f"sha256 {sha256_prefix(chain)}")
         checks: dict[str, tuple[float, float]] = {}
         if not args.no_check:
-            checks = fairness_check(runner, cases[:4], args.N, args.steps, workdir)
-        results = benchmark(runner, cases, args.N, args.steps, args.repeats, workdir)
+            checks = fairness_check(runner, chain, cases[:4], args.N, args.steps, workdir)
+        results = benchmark(runner, chain, cases, args.N, args.steps, args.repeats, workdir)
         version = lammps_version(runner)
     notes = [
         f"date: {started:%Y-%m-%d %H:%M} UTC; machine: {cpu_name()}, {os.cpu_count()} cores, "
         f"{platform.system()} {platform.release()}; LAMMPS {version}, 1 MPI task",
         f"granwaveplugin.so: {runner.plugin}",
+        f"chain.in: {chain_info}",
         f"command: python benchmarks/cost_per_atom_step.py --N {args.N} --steps {args.steps} "
         f"--repeats {args.repeats} --dump-every {args.dump_every}",
     ]
