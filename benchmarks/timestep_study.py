@@ -1,11 +1,11 @@
 """Time-step study of the brass chain (issue 4): LAMMPS' error and cost against a reference.
 
 For the 100-bead pag chain of ``inputs/chain.in`` hit by a long (20 kN, 10 us) and a short
-(500 kN, 0.2 us) half-sine pulse, runs LAMMPS through :func:`granwave.driver.run_scene` for time
+(500 kN, 0.2 us) half-sine pulse, runs LAMMPS through :func:`granwave.chain.run_scene` for time
 steps from 1 ns up a geometric sequence (factor sqrt 2, plus the paper's 5 ns and the issue's
 100 ns) until the run fails (a LAMMPS error: NaN, lost atoms, the gran/ep max_overlap error) or
 gives garbage (see :data:`GARBAGE`), and compares with the reference solution of
-:mod:`granwave.reference` (DOP853 at rtol 1e-13, independent of LAMMPS' integrator):
+:mod:`granwave.chain.reference` (DOP853 at rtol 1e-13, independent of LAMMPS' integrator):
 
 - relative error of the peak force at contacts 5, 20 and 50. LAMMPS' peak is taken from the
   largest overlap it recorded (``alpha_max``, column p2 of the per-contact dump) through the law,
@@ -24,10 +24,15 @@ gives garbage (see :data:`GARBAGE`), and compares with the reference solution of
 
 Writes ``timestep_study.csv``, ``timestep_study.md`` and ``timestep_study.png`` (error against
 cost, with the Pareto front) into ``--out`` (default ``docs/figures``), plus the printed versus
-continuous PAG law at a few steps, the reference's convergence under tighter tolerances, and an
-"exact impulse" ablation (the same chain with the pulse applied as its average over each step,
-which delivers the exact impulse 2PT/pi) that separates the pulse quadrature error from the
-contact dynamics error. Run from the repository root::
+continuous PAG law at a few steps and the reference's convergence under tighter tolerances.
+
+When the study was run (docs/accuracy.md), ``fix halfsine`` applied ``f(t_n)`` at each step, so
+velocity Verlet delivered the trapezoidal sum of the pulse, and the study had an "exact
+impulse" ablation (the pulse applied as its mean over each step) to separate that quadrature
+error from the contact dynamics error. ``fix halfsine`` now applies the pulse's mean over each
+Verlet window, i.e. the exact impulse, so the ablation is what the fix does and was removed;
+the rule's ``A`` term (fitted to the old pulse) is conservative, and issue 9 will refit it.
+Run from the repository root::
 
     /tmp/venv/bin/python benchmarks/timestep_study.py            # ~6 minutes on 2 cores
     /tmp/venv/bin/python benchmarks/timestep_study.py --quick    # a few steps, ~1 minute
@@ -38,7 +43,6 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import re
 import sys
 import tempfile
 import time
@@ -60,9 +64,7 @@ from granwave.chain.reference import (
     solve_scene,
 )
 from granwave.chain.scene import ChainScene
-from granwave.core.dumps import chain_contact_values, read_local
-from granwave.core.plugin import input_path
-from granwave.core.runtime import new_lammps
+from granwave.core.logs import loop_time
 from granwave.core.timestep import A as RULE_A
 from granwave.core.timestep import B as RULE_B
 from granwave.core.timestep import C as RULE_C
@@ -97,7 +99,6 @@ class Row:
     work_err: float = math.nan
     loop_per_us: float = math.nan          # s of LAMMPS loop per simulated us, no output
     wall_per_us: float = math.nan          # s of the accuracy run (with output) per us
-    variant: str = "halfsine"
     all_peak_err: float = math.nan         # largest |error| over every contact with a final peak
 
     @property
@@ -172,18 +173,14 @@ def convergence(scene: ChainScene, rtols: tuple[float, ...]) -> list[dict[str, f
     return rows
 
 
-def loop_seconds(log: Path) -> float:
-    """Sum of the "Loop time of" lines of a LAMMPS log (the driver runs in chunks)."""
-    return sum(float(x) for x in re.findall(r"^Loop time of (\S+)", log.read_text(), re.M))
-
-
 def timing(scene: ChainScene, work: Path, repeats: int = 2) -> float:
     """LAMMPS loop seconds per simulated microsecond, without per-contact output (best of)."""
     quiet = scene.with_(sample_every=scene.steps, thermo_every=scene.steps)
     best = math.inf
     for k in range(repeats):
         run_scene(quiet, work / f"timing{k}")
-        best = min(best, loop_seconds(work / f"timing{k}" / "log.lammps"))
+        # the driver runs in chunks, each with its own loop line: their sum is the run's
+        best = min(best, loop_time((work / f"timing{k}" / "log.lammps").read_text(), "sum"))
     return best / (scene.t_end * 1e6)
 
 
@@ -244,59 +241,6 @@ def run_halfsine(scene: ChainScene, ref: Reference, work: Path, pulse: str,
     return row
 
 
-def run_exact_impulse(scene: ChainScene, ref: Reference, work: Path, pulse: str) -> Row:
-    """chain.in with the pulse applied as its average over each step (the exact impulse).
-
-    ``fix halfsine`` applies ``f(t_n)`` at each step, so velocity Verlet delivers the
-    trapezoidal sum of the pulse, short by ~pi^2/(12 n^2) for n = T/dt steps. Here the force
-    at step n is the mean of f over [t_n - dt/2, t_n + dt/2] (clipped to [0, T]; twice that at
-    step 0, whose force enters only one half kick), so that the kicks sum to exactly 2PT/pi;
-    everything else is unchanged. No energy tallies (the work of fix addforce is not summed).
-    """
-    row = Row(pulse, scene.pag_form, scene.dt, variant="exact impulse")
-    out = work / "exact"
-    out.mkdir(parents=True, exist_ok=True)
-    every = max(1, round(SAMPLE_DT / scene.dt))
-    args = ["-log", str(out / "log.lammps"), "-screen", "none", "-nocite"]
-    variables = {**scene.variables(str(out)), "run": "no", "dump_every": str(every),
-                 "thermo_every": str(scene.steps)}
-    for key, value in variables.items():
-        args += ["-var", key, value]
-    p, t_pulse, dt = scene.amplitude, scene.T, scene.dt
-    lmp = new_lammps(args)
-    try:
-        lmp.file(input_path("chain.in"))
-        lmp.command("unfix pulse")
-        lmp.command("variable work equal 0.0")
-        # mean of P sin(pi t/T) over [a, b] = [t - dt/2, t + dt/2] clipped to [0, T]
-        for name, sign in (("ta", "-"), ("tb", "+")):
-            lmp.command(f"variable {name}0 equal time{sign}{0.5 * dt}")
-            lmp.command(f"variable {name} equal ternary(v_{name}0<0.0,0.0,"
-                        f"ternary(v_{name}0>{t_pulse},{t_pulse},v_{name}0))")
-        # step 0 enters velocity Verlet with weight dt/2 only (one half kick): double it
-        lmp.command(f"variable fbar equal {p * t_pulse / (math.pi * dt)}*"
-                    f"(cos(PI*v_ta/{t_pulse})-cos(PI*v_tb/{t_pulse}))"
-                    f"*ternary(time<{0.25 * dt},2.0,1.0)")
-        lmp.command("fix pulse first addforce v_fbar 0.0 0.0")
-        lmp.command(f"run {scene.steps}")
-    except Exception as exc:
-        row.status = "failed: " + " ".join(str(exc).split())[:160]
-        return row
-    finally:
-        lmp.close()
-    frames = list(read_local(out / "contacts.dump"))
-    n = scene.n_beads - 1
-    forces = np.zeros((len(frames), n))
-    for r_, frame in enumerate(frames):
-        if frame.data.size:
-            k, force = chain_contact_values(frame, "force")
-            forces[r_, k] = force
-    times = np.array([f.step for f in frames], dtype=float) * dt
-    am = alpha_max_from_dump(out / "contacts.dump", n)
-    compare(row, scene, ref, am, times, forces, None, None)
-    return row
-
-
 def dt_sequence(start: float, factor: float, stop: float, extra: tuple[float, ...]) -> list[float]:
     """Geometric time steps from ``start`` (factor ``factor``) up to ``stop``, plus ``extra``."""
     k_max = int(math.floor(math.log(stop / start) / math.log(factor) + 1e-9))
@@ -322,14 +266,14 @@ def study(pulse: str, form: str, dts: list[float], ref: Reference, work: Path,
 def format_row(row: Row, ref: Reference) -> str:
     """One line of progress output."""
     peaks = " ".join(f"{row.peak_err.get(c, math.nan):+.2e}" for c in CONTACTS)
-    return (f"{row.pulse:5s} {row.form:10s} {row.variant:13s} dt={row.dt * 1e9:9.3f} ns "
+    return (f"{row.pulse:5s} {row.form:10s} dt={row.dt * 1e9:9.3f} ns "
             f"peak[5,20,50]={peaks} all={row.all_peak_err:.2e} "
             f"arr50={row.arrival_err * 1e9:+.3g} ns "
             f"closure={row.closure:.2e} diss={row.dissipated_err:+.2e} "
             f"work={row.work_err:+.2e} loop={row.loop_per_us:.3g} s/us  {row.status}")
 
 
-HEADER = ["pulse", "form", "variant", "dt_ns", "status", "err_peak5", "err_peak20",
+HEADER = ["pulse", "form", "dt_ns", "status", "err_peak5", "err_peak20",
           "err_peak50", "err_peak_max", "err_peak_all_contacts", "sampled_err_peak5",
           "sampled_err_peak20", "sampled_err_peak50", "err_arrival50_ns", "err_arrival50_rel",
           "energy_closure", "err_dissipated", "err_work", "loop_s_per_us", "wall_s_per_us",
@@ -344,7 +288,7 @@ def csv_rows(rows: list[Row], refs: dict[str, Reference]) -> list[list[object]]:
         scene = scene_for(r.pulse, r.form, dt=r.dt)
         tc = contact_time(scene.impact_load())
         out.append([
-            r.pulse, r.form, r.variant, f"{r.dt * 1e9:.6g}", r.status,
+            r.pulse, r.form, f"{r.dt * 1e9:.6g}", r.status,
             *[f"{r.peak_err.get(c, math.nan):.4e}" for c in CONTACTS],
             f"{r.max_peak_err:.4e}", f"{r.all_peak_err:.4e}",
             *[f"{r.sampled_err.get(c, math.nan):.4e}" for c in CONTACTS],
@@ -357,15 +301,15 @@ def csv_rows(rows: list[Row], refs: dict[str, Reference]) -> list[list[object]]:
 
 
 def markdown(rows: list[Row], refs: dict[str, Reference]) -> str:
-    """The results as markdown tables (one per pulse/form/variant)."""
+    """The results as markdown tables (one per pulse and form)."""
     lines: list[str] = []
-    groups: dict[tuple[str, str, str], list[Row]] = {}
+    groups: dict[tuple[str, str], list[Row]] = {}
     for r in rows:
-        groups.setdefault((r.pulse, r.form, r.variant), []).append(r)
-    for (pulse, form, variant), group in groups.items():
+        groups.setdefault((r.pulse, r.form), []).append(r)
+    for (pulse, form), group in groups.items():
         p, t = PULSES[pulse]
         ref = refs[f"{pulse}/{form}"]
-        lines += [f"### {p / 1e3:g} kN / {t * 1e6:g} us pulse, pag {form}, {variant}", "",
+        lines += [f"### {p / 1e3:g} kN / {t * 1e6:g} us pulse, pag {form}", "",
                   "| dt (ns) | peak 5 | peak 20 | peak 50 | all contacts | arrival 50 (ns) "
                   "| closure | dissipated | work | loop s/us | rule bound | status |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -402,7 +346,7 @@ def figure(rows: list[Row], path: Path) -> None:
               ("long", "continuous"): ("C2", "^"), ("short", "continuous"): ("C1", "v")}
     for (pulse, form), (color, marker) in styles.items():
         sel = [r for r in rows if r.pulse == pulse and r.form == form
-               and r.variant == "halfsine" and np.isfinite(r.max_peak_err)]
+               and np.isfinite(r.max_peak_err)]
         if not sel:
             continue
         p, t = PULSES[pulse]
@@ -425,12 +369,6 @@ def figure(rows: list[Row], path: Path) -> None:
             for i in front:
                 ax.annotate(f"{timed[i].dt * 1e9:.3g}", (cost[i], e[i]), fontsize=7,
                             textcoords="offset points", xytext=(3, 3), color=color)
-    exact = [r for r in rows if r.variant == "exact impulse" and np.isfinite(r.max_peak_err)]
-    for pulse, color in (("long", "C0"), ("short", "C3")):
-        sel = [r for r in exact if r.pulse == pulse]
-        if sel:
-            bx.loglog([r.dt * 1e9 for r in sel], [r.max_peak_err for r in sel], "x--",
-                      color=color, label=f"{pulse} pulse, exact impulse")
     for a in (ax, bx):
         a.axhline(1e-3, color="k", lw=0.6, ls=":")
         a.grid(True, which="both", alpha=0.3)
@@ -450,10 +388,14 @@ def figure(rows: list[Row], path: Path) -> None:
 def fit_rule(rows: list[Row]) -> dict[str, float]:
     """Fit the bound e <= a (dt/T)^2 + b (dt/t_c)^2 + c (dt/t_c) to the measured peak errors.
 
-    - ``a`` (pulse quadrature) from the halfsine runs of the short pulse, whose error drops
-      1000-fold when the pulse is applied with its exact impulse;
-    - ``b`` (contact dynamics, O(dt^2)) from the exact-impulse runs of both pulses with
-      dt >= 0.02 t_c;
+    - ``a`` (pulse quadrature) from the printed runs of the short pulse. When the study was run,
+      ``fix halfsine`` applied ``f(t_n)``, the impulse was short by the trapezoidal deficit and
+      these runs' error dropped 1000-fold with the exact impulse (docs/accuracy.md); the fix
+      now applies exact impulses, so a refit (issue 9) measures only what remains of the pulse
+      term and the current ``A`` is conservative;
+    - ``b`` (contact dynamics, O(dt^2)) from the printed runs of both pulses with
+      dt >= 0.02 t_c (when the study was run, from the exact-impulse ablation at those steps,
+      which is what ``fix halfsine`` now does);
     - ``c`` (the printed law's force jumps, O(dt): a jump crossed at a random point of a step
       puts an impulse error ~ jump x dt into the wave) from the long-pulse printed runs with
       dt < 0.02 t_c (the short pulse never drives a contact past the 1.6 % jump at a0), less
@@ -470,15 +412,14 @@ def fit_rule(rows: list[Row]) -> dict[str, float]:
     def usable(r: Row) -> bool:
         return 1e-6 < r.all_peak_err < 1e-2 and r.status == "ok"
 
-    short = [r for r in rows if r.pulse == "short" and r.variant == "halfsine"
-             and r.form == "printed" and usable(r)]
+    short = [r for r in rows if r.pulse == "short" and r.form == "printed" and usable(r)]
     if short:
         out["a"] = max(r.all_peak_err / (r.dt / PULSES["short"][1]) ** 2 for r in short)
     tc = {p: contact_time(scene_for(p).impact_load()) for p in PULSES}
-    exact = [r for r in rows if r.variant == "exact impulse" and usable(r)
-             and r.dt >= 0.02 * tc[r.pulse]]
-    if exact:
-        out["b"] = max(r.all_peak_err / (r.dt / tc[r.pulse]) ** 2 for r in exact)
+    contact = [r for r in rows if r.form == "printed" and usable(r)
+               and r.dt >= 0.02 * tc[r.pulse]]
+    if contact:
+        out["b"] = max(r.all_peak_err / (r.dt / tc[r.pulse]) ** 2 for r in contact)
     jumps = [r for r in rows if r.pulse == "long" and r.form == "printed" and usable(r)
              and r.dt < 0.02 * tc[r.pulse]]
     if jumps:
@@ -493,8 +434,7 @@ def bound(row: Row, constants: tuple[float, float, float]) -> float:
     a, b, c = constants
     scene = scene_for(row.pulse, row.form, dt=row.dt)
     x, y = row.dt / scene.T, row.dt / contact_time(scene.impact_load())
-    exact = row.variant == "exact impulse"
-    return (0.0 if exact else a * x**2) + b * y**2 + (c * y if row.form == "printed" else 0.0)
+    return a * x**2 + b * y**2 + (c * y if row.form == "printed" else 0.0)
 
 
 def convergence_markdown(scene: ChainScene, label: str) -> str:
@@ -548,28 +488,18 @@ def main(argv: list[str] | None = None) -> int:
     for pulse in PULSES:
         rows += study(pulse, "printed", seqs[pulse], refs[f"{pulse}/printed"], work,
                       time_it=time_it)
-    # printed vs continuous at a few steps; the exact-impulse ablation
+    # printed vs continuous at a few steps
     few = {"long": [1e-9, 2e-9, 5e-9, 20e-9, 100e-9, 400e-9, 1600e-9],
            "short": [1e-9, 2e-9, 5e-9, 20e-9]}
     if args.quick:
         few = {"long": [5e-9, 100e-9], "short": [5e-9]}
-    exact_dts = {"long": [5e-9, 20e-9, 100e-9, 200e-9, 400e-9, 800e-9, 1600e-9],
-                 "short": [1e-9, 5e-9, 20e-9, 50e-9, 100e-9, 200e-9, 400e-9, 800e-9]}
-    if args.quick:
-        exact_dts = {"long": [100e-9, 400e-9], "short": [5e-9, 100e-9]}
     for pulse in PULSES:
         rows += study(pulse, "continuous", few[pulse], refs[f"{pulse}/continuous"], work,
                       stop_on_failure=False, time_it=False)
-        for dt in exact_dts[pulse]:
-            with tempfile.TemporaryDirectory(dir=work) as tmp:
-                row = run_exact_impulse(scene_for(pulse, dt=dt), refs[f"{pulse}/printed"],
-                                        Path(tmp), pulse)
-            rows.append(row)
-            print(format_row(row, refs[f"{pulse}/printed"]), flush=True)
 
     rule = fit_rule(rows)
     print("fitted error model e = a (dt/T)^2 + b (dt/t_c)^2 + c dt/t_c:", rule,
-          f"(granwave.timestep uses A = {RULE_A}, B = {RULE_B}, C = {RULE_C})")
+          f"(granwave.core.timestep uses A = {RULE_A}, B = {RULE_B}, C = {RULE_C})")
     with open(args.out / "timestep_study.csv", "w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(HEADER)
@@ -588,11 +518,11 @@ def main(argv: list[str] | None = None) -> int:
                  f"t_c {contact_time(s.impact_load()) * 1e6:.4g} us)\n")
     text += ("\nfitted error model e <= a (dt/T)^2 + b (dt/t_c)^2 + c dt/t_c (c: printed only): "
              + ", ".join(f"{k} = {v:.3g}" for k, v in rule.items())
-             + f"; granwave.timestep uses A = {RULE_A}, B = {RULE_B}, C = {RULE_C}\n")
+             + f"; granwave.core.timestep uses A = {RULE_A}, B = {RULE_B}, C = {RULE_C}\n")
     ok = [r for r in rows if r.status == "ok" and np.isfinite(r.max_peak_err)]
     above = [r for r in ok if r.all_peak_err > bound(r, (RULE_A, RULE_B, RULE_C))]
     text += (f"\nruns above the rule's bound: {len(above)} of {len(ok)}"
-             + "".join(f"; {r.pulse}/{r.form}/{r.variant} at {r.dt * 1e9:.3g} ns "
+             + "".join(f"; {r.pulse}/{r.form} at {r.dt * 1e9:.3g} ns "
                        f"({r.all_peak_err:.2e} > {bound(r, (RULE_A, RULE_B, RULE_C)):.2e})"
                        for r in above) + "\n")
     (args.out / "timestep_study.md").write_text(text)
