@@ -2,7 +2,7 @@
 
 Every number of ``docs/paper_discrepancies.md`` is printed by this script, as markdown tables.
 The paper's equations are written out here independently of ``pair_style/contact_law.h``; the
-granwave law (``granwave.law.ContactLaw``) is evaluated alongside to show what each
+granwave law (``granwave.core.law.ContactLaw``) is evaluated alongside to show what each
 ``pag_form``/``thornton_pressure`` option does.
 
 Run with ``/tmp/venv/bin/python benchmarks/paper_discrepancies.py`` (about a second).

@@ -2,7 +2,7 @@
 
 Examples
 --------
->>> from granwave.law import ContactLaw
+>>> from granwave.core.law import ContactLaw
 >>> law = ContactLaw("pag", E=115e9, nu=0.3, sigma_y=550e6)
 >>> rstar = 4.7625e-3 / 2
 >>> round(law.force_y(rstar), 3)  # F_y of Eq. 3: "around 5 N" for brass (paper, Sect. 2.2.1)
