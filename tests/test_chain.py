@@ -95,3 +95,45 @@ def test_hertz_solitary_wave(tmp_path: Path) -> None:
     assert np.max(np.abs(t - (slope * formed + intercept))) < 0.01 * slope * len(formed)
     # and the peak decayed from the first contacts (it forms from a longer pulse)
     assert peak[1] > peak[formed].mean()
+
+
+def test_builtin_hertz_history_twin(tmp_path: Path) -> None:
+    """``model hertz/history`` (for the cost benchmark) is gran/ep hertz's law in LAMMPS'
+    built-in style: the same motion under the same pulse."""
+    common = {"N": 20, "t_end": 40e-6, "thermo_every": 1000, "thermo_digits": 15,
+              "comm_vel": "yes"}
+    (tmp_path / "ep").mkdir()
+    (tmp_path / "builtin").mkdir()
+    ep = run_chain(tmp_path / "ep", model="hertz", **common)
+    builtin = run_chain(tmp_path / "builtin", model="hertz/history", **common)
+    ke_ep, ke_builtin = np.array(ep["c_ke"]), np.array(builtin["c_ke"])
+    assert ke_ep[-1] > 0
+    # the two styles' arithmetic differs only in the last bits (8.8e-15 after 20000 steps on
+    # 1000 beads, benchmarks/cost_per_atom_step.py); a wrong kn (e.g. E* without the factor
+    # 1/2) would change the motion by O(1)
+    assert np.max(np.abs(ke_builtin - ke_ep)) <= 1e-10 * np.max(ke_ep)
+    # and it is the built-in style that ran: it tallies no elastic energy, gran/ep does
+    assert max(ep["PotEng"]) > 0.0
+    assert max(builtin["PotEng"]) == 0.0 and max(builtin["v_dissipated"]) == 0.0
+
+
+def test_periodic_ring(tmp_path: Path) -> None:
+    """``boundary_x p`` closes the chain into a ring (bead N touches bead 1 across the
+    boundary); launched by ``v0`` with no pulse, its Hertz energy is conserved."""
+    n = 10
+    cols = run_chain(tmp_path, N=n, model="hertz", boundary_x="p", pulse="none", v0=1.0,
+                     gap_rel=0, t_end=100e-6, thermo_every=500, thermo_digits=15,
+                     dump_every=500)
+    energy = np.array(cols["c_ke"]) + np.array(cols["PotEng"])
+    mass = 4.0 / 3.0 * np.pi * 4.7625e-3**3 * 8500.0
+    # v0 is in m/s (units box), not lattice spacings per second
+    assert energy[0] == pytest.approx(0.5 * mass * 1.0**2, rel=1e-12)
+    # velocity Verlet's fluctuation at 1 m/s and 5 ns is ~2e-8 (docs/stability.md's ring at
+    # this speed); 1e-6 allows that, while a missing or doubled contact would not conserve
+    assert np.max(np.abs(energy / energy[0] - 1.0)) < 1e-6
+    assert cols["v_work"][-1] == 0.0
+    pairs = set()
+    for frame in read_local(tmp_path / "contacts.dump"):
+        ids = np.sort(np.column_stack([frame.column("c_pid[1]"), frame.column("c_pid[2]")]))
+        pairs |= {(int(a), int(b)) for a, b in ids}
+    assert (1, n) in pairs                            # the contact across the boundary
