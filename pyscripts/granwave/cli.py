@@ -20,6 +20,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from granwave import __version__
 
@@ -36,6 +37,8 @@ examples:
   granwave reproduce --out out/reproduce                           laws.json, report.md, figures
   granwave reproduce --quick --out /tmp/quick                      the same, small, in seconds
   granwave plot out/sweep --out out/plots                          figures of stored runs
+  granwave packing --lattice hex --across 21 --rows 21 --load bead --t-end 100e-6 --out out/p
+                                                                   a 2-D packing hit on one bead
 
 Every command has its own --help. Units are SI (N, s, m). Chains are of the paper's brass beads
 (R = 4.7625 mm, E = 115 GPa, nu = 0.3, sigma_y = 550 MPa, rho = 8500 kg/m^3), just touching,
@@ -166,6 +169,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_positive_int, default=2, help="LAMMPS processes at once")
     p.add_argument("--dpi", type=_positive_int, default=100, help="resolution of the figures")
 
+    _add_packing_parser(sub)
+
     p = sub.add_parser("plot", formatter_class=_Formatter, help="figures of stored runs",
                        description="Figures of runs stored in a sweep directory: force "
                                    "histories, x-t force maps and peak force along the chain.")
@@ -178,6 +183,103 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--t-max", type=_positive_float, default=1e-3,
                    help="latest time shown in force histories and maps (s)")
     return ap
+
+
+def _add_packing_parser(sub: Any) -> None:
+    """granwave packing: the interface is fixed (scripts outside the project rely on it)."""
+    from granwave.core.law import MODELS, PAG_FORMS  # the names' one list, in contact_law.h
+
+    p = sub.add_parser(
+        "packing", formatter_class=_Formatter, help="run a 2-D packing hit by a pulse or a striker",
+        description="Run a planar packing of spheres (hex or square lattice, or a disordered "
+                    "packing) hit by a half-sine force on one bead or on row 0, or by a striker "
+                    "bead, and write DIR/packing.data, atoms.csv, contacts.csv and summary.json."
+                    " Under 'mpiexec -n N granwave packing ...' one LAMMPS runs across the "
+                    "ranks and rank 0 writes the files.")
+    p.add_argument("--lattice", choices=("hex", "square", "random"), required=True,
+                   help="hex or square lattice (rows along x), or a disordered packing")
+    p.add_argument("--across", type=_positive_int, required=True, help="beads per row (NX)")
+    p.add_argument("--rows", type=_positive_int, required=True, help="rows (NY)")
+    p.add_argument("--periodic-across", action="store_true", help="periodic along x")
+    p.add_argument("--polydispersity", type=float, default=0.0,
+                   help="random: radii uniform in R (1 +- S), S in [0, 1)")
+    p.add_argument("--seed", type=_positive_int, default=1, help="random: preparation seed")
+    p.add_argument("--packing", type=Path, default=None,
+                   help="reuse a stored packing (a packing.data) instead of building one")
+    p.add_argument("--load", choices=("row", "bead", "striker"), required=True,
+                   help="half-sine force on row 0 or on its middle bead, or a striker bead")
+    p.add_argument("--P", type=_positive_float, default=None,
+                   help="pulse amplitude (N); default 20e3 for row and bead loads")
+    p.add_argument("--T", type=_positive_float, default=None,
+                   help="pulse duration (s); default 10e-6 for row and bead loads")
+    p.add_argument("--v", type=_positive_float, default=None, help="striker speed (m/s)")
+    p.add_argument("--direction", type=float, default=90.0,
+                   help="bead load: direction of the force, degrees from +x")
+    p.add_argument("--model", choices=tuple(MODELS), default="pag", help="contact law")
+    p.add_argument("--pag-form", choices=tuple(PAG_FORMS), default="printed",
+                   help="PAG law as printed in the paper, or with its defects removed")
+    step = p.add_mutually_exclusive_group()
+    step.add_argument("--dt", type=_positive_float, default=None,
+                      help="time step (s); default 5e-9")
+    step.add_argument("--target-error", type=_positive_float, default=None,
+                      help="largest relative peak-force error wanted; sets the time step")
+    p.add_argument("--t-end", type=_positive_float, required=True, help="simulated time (s)")
+    p.add_argument("--sample-every", type=_positive_int, default=20,
+                   help="steps between per-contact samples")
+    p.add_argument("--atoms-every", type=int, default=0,
+                   help="steps between per-atom dumps (OVITO, MDAnalysis); 0: none")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+
+
+def _mpi_world() -> Any:
+    """mpi4py's COMM_WORLD when started by mpiexec on more than one rank, else None."""
+    import os  # noqa: PLC0415
+
+    size = os.environ.get("PMI_SIZE") or os.environ.get("OMPI_COMM_WORLD_SIZE") or "1"
+    if int(size) <= 1:
+        return None
+    try:
+        from mpi4py import MPI  # noqa: PLC0415
+    except ImportError:
+        raise UsageError(f"started on {size} MPI ranks, but mpi4py is not installed "
+                         "(pip install mpi4py)") from None
+    return MPI.COMM_WORLD
+
+
+def _packing(args: argparse.Namespace) -> int:
+    from tqdm import tqdm  # noqa: PLC0415
+
+    from granwave.packing import PackingScene, run_packing  # noqa: PLC0415
+
+    try:
+        scene = PackingScene(
+            lattice=args.lattice, across=args.across, rows=args.rows,
+            periodic_across=args.periodic_across, polydispersity=args.polydispersity,
+            seed=args.seed, packing=None if args.packing is None else str(args.packing),
+            load=args.load, P=args.P, T=args.T, v=args.v, direction=args.direction,
+            model=args.model, pag_form=args.pag_form, dt=args.dt,
+            target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,
+            atoms_every=args.atoms_every)
+        scene = scene.with_(thermo_every=max(1, scene.steps // 200))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    comm = _mpi_world()
+    rank = 0 if comm is None else comm.Get_rank()
+    with tqdm(total=scene.steps, desc=f"packing, {scene.grains} grains", unit="step",
+              unit_scale=True, disable=None if rank == 0 else True) as bar:
+        def advance(done: int, _total: int) -> None:
+            bar.update(done - bar.n)
+
+        result = run_packing(scene, args.out, progress=advance, comm=comm)
+    if result is None:
+        return 0
+    s = result.summary()
+    print(f"granwave packing: {s['grains']} grains, {s['contacts']} contacts carried force; "
+          f"{scene.steps} steps on {s['ranks']} rank(s) in {s['wall_time']:.1f} s; work "
+          f"{s['work']:.4g} J, dissipated {s['dissipated']:.4g} J, energy closure "
+          f"{s['energy_closure']:.2e}")
+    print(f"  wrote {args.out}/packing.data, atoms.csv, contacts.csv, summary.json")
+    return 0
 
 
 def _chain(args: argparse.Namespace) -> int:
@@ -321,7 +423,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         return demo.main(argv[1:], prog="granwave demo")
     args = ap.parse_args(argv)
-    commands = {"chain": _chain, "sweep": _sweep, "reproduce": _reproduce, "plot": _plot}
+    commands = {"chain": _chain, "sweep": _sweep, "reproduce": _reproduce, "plot": _plot,
+                "packing": _packing}
     try:
         return commands[args.command](args)
     except UsageError as exc:

@@ -144,8 +144,8 @@ def contact_values(
 def contact_frames(path: str | Path, index: ContactIndex, dt: float) -> Iterator[Frame]:
     """The snapshots of a per-contact dump as streaming-analysis frames, in time order.
 
-    Each frame holds the force and the dissipated energy of every contact of ``index``
-    (force 0 and dissipation NaN for contacts not listed, i.e. not touching). A snapshot whose
+    Each frame holds the force, the dissipated energy and alpha_max of every contact of
+    ``index`` (force 0, the others NaN for contacts not listed, i.e. not touching). A snapshot whose
     step is not after the previous one's is skipped: a run issued in chunks writes each chunk
     boundary twice.
 
@@ -166,15 +166,18 @@ def contact_frames(path: str | Path, index: ContactIndex, dt: float) -> Iterator
             continue
         last_step = snap.step
         k = np.zeros(0, dtype=np.int64)
-        f = d = np.zeros(0)
+        f = d = am = np.zeros(0)
         if snap.data.size:
             k, f = contact_values(snap, index, "force")
             _, d = contact_values(snap, index, "dissipated")
+            _, am = contact_values(snap, index, "alpha_max")
         force = np.zeros(len(index))            # sized after a growing index took in new pairs
         dissipated = np.full(len(index), np.nan)
+        alpha_max = np.full(len(index), np.nan)
         force[k] = f
         dissipated[k] = d
-        yield Frame(count, snap.step * dt, force, dissipated)
+        alpha_max[k] = am
+        yield Frame(count, snap.step * dt, force, dissipated, alpha_max)
         count += 1
 
 

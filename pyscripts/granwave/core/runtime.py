@@ -59,6 +59,7 @@ def run_input(
     log: Path,
     progress: Callable[[int, int], None] | None = None,
     chunks: int = 20,
+    comm: Any = None,
 ) -> int:
     """Run a granwave input in-process, its ``run`` split into chunks for progress output.
 
@@ -81,6 +82,9 @@ def run_input(
         Called as ``progress(done_steps, total_steps)`` after each chunk.
     chunks : int
         Number of pieces the run is split into (results do not depend on it).
+    comm : mpi4py communicator, optional
+        Run one LAMMPS across its ranks (under ``mpiexec``); every rank must call this.
+        Warnings are passed on by rank 0 only, which also writes the log.
 
     Returns
     -------
@@ -90,7 +94,7 @@ def run_input(
     args = ["-log", str(log), "-screen", "none", "-nocite"]
     for key, value in {**variables, "run": "no"}.items():
         args += ["-var", key, value]
-    lmp = new_lammps(args)
+    lmp = new_lammps(args, comm)
     try:
         lmp.file(str(input_file))
         edges = np.linspace(0, steps, max(1, min(chunks, steps)) + 1).round().astype(int)
@@ -103,7 +107,8 @@ def run_input(
         version = int(lmp.version())
     finally:
         lmp.close()
-    pass_on_warnings(log)
+    if comm is None or comm.Get_rank() == 0:
+        pass_on_warnings(log)
     return version
 
 

@@ -48,12 +48,16 @@ class Frame:
         Normal force of each contact (N); 0 where the contact was not listed.
     dissipated : ndarray
         Energy dissipated in each contact (J); NaN where it was not listed.
+    alpha_max : ndarray, optional
+        Largest overlap of each contact so far as the pair style reports it (m; for a contact
+        that never yielded, its current overlap); NaN where not listed. None when unknown.
     """
 
     index: int
     time: float
     force: FloatArray
     dissipated: FloatArray
+    alpha_max: FloatArray | None = None
 
 
 class FrameAnalysis:
@@ -285,6 +289,26 @@ class LastSeen(FrameAnalysis):
 
     def _conclude(self) -> None:
         self.results = {"dissipated": self.value}
+
+
+class LargestOverlap(FrameAnalysis):
+    """The largest ``alpha_max`` listed for each contact over the frames (0 if never listed).
+
+    A yielded contact's record only grows, so this is its final alpha_max; a contact that never
+    yielded reports its current overlap, so this is its largest sampled overlap.
+    Results: ``alpha_max``.
+    """
+
+    def _prepare(self) -> None:
+        self.value = np.zeros(self.n)
+
+    def _single_frame(self, frame: Frame) -> None:
+        if frame.alpha_max is None:
+            raise ValueError(f"frame {frame.index} carries no alpha_max")
+        np.fmax(self.value, frame.alpha_max, out=self.value)
+
+    def _conclude(self) -> None:
+        self.results = {"alpha_max": self.value}
 
 
 class Window(FrameAnalysis):

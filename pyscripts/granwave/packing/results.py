@@ -1,0 +1,117 @@
+"""Results of one packing run and the files they are written to."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from granwave.core.contacts import ContactResults
+from granwave.packing.scene import PackingScene
+
+FloatArray = NDArray[np.float64]
+
+# the columns of contacts.csv (the first five are fixed: scripts outside the project read them)
+CONTACT_CSV = ("id1", "id2", "alpha_max", "peak_force", "dissipated", "arrival_time",
+               "first_peak")
+
+
+@dataclass
+class PackingResult:
+    """Results of one packing run.
+
+    Attributes
+    ----------
+    scene : PackingScene
+        What was run.
+    atoms : dict of str to ndarray
+        The packing before the load (no striker): ``id``, ``x``, ``y``, ``z``, ``radius``,
+        sorted by id (m).
+    contacts : ContactResults
+        Every contact that was ever listed (touching), found frame by frame.
+    alpha_max : ndarray
+        Largest overlap of each contact of ``contacts`` (m; as the pair style reports it).
+    times : ndarray
+        Sample times of the per-contact dump (s).
+    thermo : dict of str to list of float
+        Thermo columns: Time, c_ke, PotEng, v_dissipated, v_work, v_balance.
+    lammps_version : int
+        The LAMMPS that ran it.
+    ranks : int
+        MPI ranks of the run.
+    wall_time : float
+        Wall time of the LAMMPS run (s).
+    """
+
+    scene: PackingScene
+    atoms: dict[str, FloatArray]
+    contacts: ContactResults
+    alpha_max: FloatArray
+    times: FloatArray
+    thermo: dict[str, list[float]]
+    lammps_version: int
+    ranks: int
+    wall_time: float
+
+    def carried_force(self) -> NDArray[np.bool_]:
+        """Contacts whose force was ever above zero."""
+        return self.contacts.peak > 0.0
+
+    def energy_closure(self) -> float:
+        """Largest |kinetic + pe + dissipated - work| over the run, relative to the final work."""
+        work = np.asarray(self.thermo["v_work"])
+        return float(np.max(np.abs(self.thermo["v_balance"])) / work[-1])
+
+    def summary(self) -> dict[str, Any]:
+        """What summary.json holds."""
+        import granwave  # noqa: PLC0415 (the version only)
+
+        last = {k: float(v[-1]) for k, v in self.thermo.items()}
+        return {
+            "grains": int(self.atoms["id"].size),
+            "contacts": int(self.carried_force().sum()),
+            "dt": self.scene.dt,
+            "steps": self.scene.steps,
+            "work": last["v_work"],
+            "kinetic": last["c_ke"],
+            "potential": last["PotEng"],
+            "dissipated": last["v_dissipated"],
+            "energy_closure": self.energy_closure(),
+            "wall_time": self.wall_time,
+            "ranks": self.ranks,
+            "versions": {"granwave": granwave.__version__, "lammps": self.lammps_version},
+            "scene": self.scene.to_dict(),
+        }
+
+    def write(self, directory: str | Path) -> list[Path]:
+        """Write ``atoms.csv``, ``contacts.csv`` and ``summary.json`` into ``directory``."""
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        a = self.atoms
+        atoms = out / "atoms.csv"
+        with open(atoms, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(("id", "x", "y", "z", "radius"))
+            for row in zip(a["id"].astype(int), a["x"], a["y"], a["z"], a["radius"],
+                           strict=True):
+                w.writerow([row[0], *(repr(float(v)) for v in row[1:])])
+        c = self.contacts
+        keep = np.nonzero(self.carried_force())[0]
+        contacts = out / "contacts.csv"
+        with open(contacts, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(CONTACT_CSV)
+            for k in keep:
+                values = (self.alpha_max[k], c.peak[k], c.dissipated[k], c.arrival[k],
+                          c.first_peak[k])
+                w.writerow([int(c.pairs[k, 0]), int(c.pairs[k, 1]),
+                            *("" if not math.isfinite(v) else repr(float(v)) for v in values)])
+        summary = out / "summary.json"
+        summary.write_text(json.dumps(self.summary(), indent=1))
+        return [atoms, contacts, summary]

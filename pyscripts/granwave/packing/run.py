@@ -1,0 +1,98 @@
+"""Run a packing scene through ``inputs/packing.in`` in-process, serially or across MPI ranks.
+
+Under ``mpiexec -n N`` every rank calls :func:`run_packing` with the same scene and an mpi4py
+communicator: one LAMMPS runs across the ranks, and rank 0 alone reads the dumps, analyses
+them (frame by frame, :mod:`granwave.core.streaming`) and writes the files; the other ranks
+return None.
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from granwave.core.contacts import ContactIndex
+from granwave.core.dumps import contact_frames, read_atoms
+from granwave.core.logs import parse_thermo
+from granwave.core.plugin import input_path
+from granwave.core.runtime import run_input
+from granwave.core.streaming import LargestOverlap, analyse_contacts
+from granwave.packing.results import PackingResult
+from granwave.packing.scene import PackingScene
+
+
+def run_packing(
+    scene: PackingScene,
+    out: str | Path,
+    progress: Callable[[int, int], None] | None = None,
+    comm: Any = None,
+    chunks: int = 20,
+) -> PackingResult | None:
+    """Run one packing scene and write its files into ``out``.
+
+    ``out`` receives ``packing.data`` (the packing before the load), ``atoms.csv``,
+    ``contacts.csv`` and ``summary.json`` (see :meth:`PackingResult.write`); LAMMPS' own log
+    and dumps go to ``out/lammps``.
+
+    Parameters
+    ----------
+    scene : PackingScene
+        The run.
+    out : str or Path
+        Output directory (created if needed).
+    progress : callable, optional
+        Called as ``progress(done_steps, total_steps)`` after each chunk (rank 0 only).
+    comm : mpi4py communicator, optional
+        Run across its ranks (every rank must call this).
+    chunks : int
+        Pieces the run is split into (results do not depend on it).
+
+    Returns
+    -------
+    PackingResult or None
+        The result on rank 0 (or in a serial run); None on the other ranks.
+    """
+    if scene.lattice == "random" and scene.packing is None:
+        raise ValueError("random packings are not prepared yet: give a stored packing "
+                         "(packing=FILE)")
+    rank = 0 if comm is None else comm.Get_rank()
+    ranks = 1 if comm is None else comm.Get_size()
+    out = Path(out)
+    work = out / "lammps"
+    if rank == 0:
+        work.mkdir(parents=True, exist_ok=True)
+    if comm is not None:
+        comm.Barrier()
+    start = time.perf_counter()
+    version = run_input(input_path("packing.in"), scene.variables(str(work)), scene.steps,
+                        work / "log.lammps", progress if rank == 0 else None, chunks, comm)
+    wall = time.perf_counter() - start
+    if rank != 0:
+        return None
+    shutil.copyfile(work / "packing.data", out / "packing.data")
+    result = collect(scene, work, version, ranks, wall)
+    result.write(out)
+    return result
+
+
+def collect(scene: PackingScene, work: Path, version: int, ranks: int = 1,
+            wall_time: float = 0.0) -> PackingResult:
+    """Read a finished run's files in ``work`` into a :class:`PackingResult`."""
+    (frame,) = list(read_atoms(work / "atoms0.dump"))
+    atoms = {name: frame.column(name) for name in ("id", "x", "y", "z", "radius")}
+    dump = work / "contacts.dump"
+    index = ContactIndex(grow=True)
+    for _ in contact_frames(dump, index, scene.dt):    # find every contact that ever touched
+        pass
+    index.grow = False
+    analysed = analyse_contacts(lambda: contact_frames(dump, index, scene.dt), index.pairs,
+                                window_contacts=0)
+    alpha_max = LargestOverlap(len(index)).run(contact_frames(dump, index, scene.dt))
+    thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
+    return PackingResult(scene, atoms, analysed.contacts, np.asarray(alpha_max["alpha_max"]),
+                         analysed.times, thermo, version, ranks, wall_time)

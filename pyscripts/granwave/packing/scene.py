@@ -1,0 +1,247 @@
+"""The packing scene: a planar packing of spheres and its load, validated before any LAMMPS work."""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from granwave.core.law import MODELS, PAG_FORMS, ContactLaw
+from granwave.core.material import Material
+from granwave.core.timestep import ImpactLoad, suggest_timestep
+
+LATTICES = ("hex", "square", "random")
+LOADS = ("row", "bead", "striker")
+
+# the default time step and pulse (the paper's, Sect. 3.1-3.2, as for chains)
+DEFAULT_TIMESTEP = 5e-9
+DEFAULT_P = 20e3
+DEFAULT_T = 10e-6
+
+
+@dataclass(frozen=True)
+class PackingScene:
+    """Spheres whose centres lie in one plane, hit by a pulse or a striker (``inputs/packing.in``).
+
+    Parameters
+    ----------
+    lattice : {"hex", "square", "random"}
+        Just-touching lattices with rows along x (row 0 at the smallest y), or a disordered,
+        polydisperse packing prepared inside LAMMPS from ``seed``.
+    across, rows : int
+        Beads per row and rows (for ``random``: the grains are ``across * rows``).
+    periodic_across : bool
+        Periodic along x (a lattice then needs ``across >= 3``).
+    polydispersity : float
+        ``random`` only: radii uniform in ``radius (1 +- polydispersity)``, in [0, 1).
+    seed : int
+        ``random`` only: the seed of the preparation (same seed, same packing).
+    packing : str, optional
+        A stored packing (a LAMMPS data file, e.g. the ``packing.data`` of an earlier run) to
+        reuse instead of building one; ``lattice`` then only names what it holds.
+    load : {"row", "bead", "striker"}
+        The half-sine force on every bead of row 0 (along +y) or on its middle bead (along
+        ``direction``), or a striker bead moving at ``v`` along +y.
+    P, T : float, optional
+        Pulse amplitude (N) and duration (s), for ``row`` and ``bead`` (default 20 kN and
+        10 us, the paper's pulse); a striker takes none.
+    v : float, optional
+        Striker speed (m/s), for ``striker``.
+    direction : float
+        ``bead`` only: direction of the force, degrees from +x (90: +y).
+    radius : float
+        Bead radius (m; the mean radius for ``random``).
+    material : Material
+        Bead material.
+    model, pag_form : str
+        Contact model and PAG form, as in ``pair_style gran/ep``.
+    dt : float, optional
+        Time step (s); default 5 ns, or the step ``target_error`` asks for.
+    target_error : float, optional
+        Largest relative peak-force error wanted; the time step follows from the chain rule
+        (:func:`granwave.core.timestep.suggest_timestep`) applied to the loaded bead and its
+        neighbour. Pulse loads only; not yet validated on packings (docs/packing.md).
+    t_end : float
+        Simulated time (s).
+    sample_every : int
+        Steps between per-contact samples (dump local); at least 1.
+    atoms_every : int
+        Steps between per-atom dumps (0: none).
+    thermo_every : int
+        Steps between energy samples.
+    """
+
+    lattice: str = "hex"
+    across: int = 9
+    rows: int = 9
+    periodic_across: bool = False
+    polydispersity: float = 0.0
+    seed: int = 1
+    packing: str | None = None
+    load: str = "bead"
+    P: float | None = None
+    T: float | None = None
+    v: float | None = None
+    direction: float = 90.0
+    radius: float = 4.7625e-3
+    material: Material = field(default_factory=Material)
+    model: str = "pag"
+    pag_form: str = "printed"
+    dt: float | None = None
+    target_error: float | None = None
+    t_end: float = 100e-6
+    sample_every: int = 20
+    atoms_every: int = 0
+    thermo_every: int = 1000
+
+    def __post_init__(self) -> None:
+        if self.lattice not in LATTICES:
+            raise ValueError(f"unknown lattice {self.lattice!r}: expected one of {LATTICES}")
+        for name in ("across", "rows"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        if self.periodic_across and self.lattice != "random" and self.across < 3:
+            raise ValueError(
+                f"a periodic row needs across >= 3 beads, got {self.across}: contacts are "
+                "keyed by atom ID, so a bead must not touch two images of one neighbour")
+        if not 0.0 <= self.polydispersity < 1.0:
+            raise ValueError(f"polydispersity must be in [0, 1), got {self.polydispersity}")
+        if self.polydispersity > 0 and self.lattice != "random":
+            raise ValueError(f"polydispersity {self.polydispersity} needs lattice 'random'; "
+                             f"the {self.lattice} lattice has equal beads")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 1:
+            raise ValueError(f"seed must be an integer >= 1, got {self.seed!r}")
+        if self.packing is not None:
+            _check_packing_file(self.packing)
+        if self.load not in LOADS:
+            raise ValueError(f"unknown load {self.load!r}: expected one of {LOADS}")
+        if self.load == "striker":
+            if self.v is None or not self.v > 0 or not math.isfinite(self.v):
+                raise ValueError(f"a striker needs a speed v > 0 (m/s), got {self.v}")
+            if self.P is not None or self.T is not None:
+                raise ValueError(f"a striker load takes v, not P ({self.P}) and T ({self.T})")
+        else:
+            for name, default in (("P", DEFAULT_P), ("T", DEFAULT_T)):
+                if getattr(self, name) is None:
+                    object.__setattr__(self, name, default)
+            if self.v is not None:
+                raise ValueError(f"a {self.load} load takes P and T, not v = {self.v}")
+            if self.P is None or not self.P > 0 or not math.isfinite(self.P):
+                raise ValueError(f"pulse amplitude P must be > 0 (N), got {self.P}")
+            if self.T is None or not self.T > 0 or not math.isfinite(self.T):
+                raise ValueError(f"pulse duration T must be > 0 (s), got {self.T}")
+        if not math.isfinite(self.direction):
+            raise ValueError(f"direction must be finite, got {self.direction}")
+        if self.load == "row" and math.fmod(self.direction, 360.0) % 360.0 != 90.0:
+            raise ValueError(f"a row load pushes along +y (direction 90), got direction "
+                             f"{self.direction}; give one bead (load 'bead') another direction")
+        if not self.radius > 0:
+            raise ValueError(f"radius must be > 0, got {self.radius}")
+        if self.model not in MODELS:
+            raise ValueError(f"unknown model {self.model!r}: expected one of {tuple(MODELS)}")
+        if self.pag_form not in PAG_FORMS:
+            raise ValueError(f"unknown pag_form {self.pag_form!r}: expected one of "
+                             f"{tuple(PAG_FORMS)}")
+        self._resolve_timestep()
+        assert self.dt is not None
+        if not self.dt > 0:
+            raise ValueError(f"time step dt must be > 0, got {self.dt}")
+        if not self.t_end > self.dt:
+            raise ValueError(f"t_end must exceed dt, got t_end = {self.t_end}, dt = {self.dt}")
+        for name, low in (("sample_every", 1), ("atoms_every", 0), ("thermo_every", 1)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+
+    def _resolve_timestep(self) -> None:
+        """Fill in dt: 5 ns, or the step suggested for ``target_error`` (a given dt must be it)."""
+        if self.target_error is None:
+            if self.dt is None:
+                object.__setattr__(self, "dt", DEFAULT_TIMESTEP)
+            return
+        if self.load == "striker":
+            raise ValueError("target_error needs a pulse load for now (the rule for a striker "
+                             "comes with issue 9); give dt")
+        suggested = suggest_timestep(self.impact_load(), self.target_error)
+        if self.dt is None:
+            object.__setattr__(self, "dt", suggested)
+        elif self.dt != suggested:
+            raise ValueError(f"contradictory time step: dt = {self.dt} s, but target_error = "
+                             f"{self.target_error} asks for dt = {suggested} s; give one of them")
+
+    @property
+    def steps(self) -> int:
+        """Number of time steps of the run."""
+        assert self.dt is not None
+        return round(self.t_end / self.dt)
+
+    def law(self) -> ContactLaw:
+        """The contact law of the packing's beads."""
+        return self.material.law(self.model, self.pag_form)
+
+    def impact_load(self) -> ImpactLoad:
+        """What the time-step rule needs: the loaded bead against a neighbour, and the pulse."""
+        if self.P is None or self.T is None:
+            raise ValueError("the time-step rule needs a pulse (P and T)")
+        pairs = np.array([[self.radius, self.radius]])
+        if self.lattice == "random":      # the smallest beads meet the stiffest contacts
+            small = self.radius * (1.0 - self.polydispersity)
+            pairs = np.array([[self.radius, self.radius], [small, small]])
+        return ImpactLoad(self.law(), self.material, pairs, float(self.P), float(self.T))
+
+    def variables(self, out: str, packing: str | None = None) -> dict[str, str]:
+        """The ``-var`` settings of ``inputs/packing.in`` for this scene, writing into ``out``.
+
+        ``packing`` is the data file to read (the scene's own, or a prepared random packing).
+        """
+        m = self.material
+        data = packing or self.packing
+        values: dict[str, Any] = {
+            "lattice": "data" if data else self.lattice, "nx": self.across, "ny": self.rows,
+            "periodic": int(self.periodic_across), "packing": data or "none",
+            "R": self.radius, "rho": m.rho, "E": m.E, "nu": m.nu, "sigma_y": m.sigma_y,
+            "model": self.model, "pag_form": self.pag_form, "load": self.load,
+            "P": self.P if self.P is not None else 0.0,
+            "T": self.T if self.T is not None else 1.0,
+            "direction": self.direction, "v": self.v if self.v is not None else 0.0,
+            "dt": self.dt, "t_end": self.t_end, "thermo_every": self.thermo_every,
+            "dump_every": self.sample_every, "atoms_every": self.atoms_every, "out": out,
+        }
+        return {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+
+    @property
+    def grains(self) -> int:
+        """Beads of the packing (without a striker), as the input builds them."""
+        if self.lattice == "hex" and not self.periodic_across:
+            return (self.rows + 1) // 2 * self.across + self.rows // 2 * (self.across - 1)
+        return self.across * self.rows
+
+    def to_dict(self) -> dict[str, Any]:
+        """All parameters, as plain data."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> PackingScene:
+        """Inverse of :meth:`to_dict`."""
+        data = dict(data)
+        data["material"] = Material(**data.get("material", {}))
+        return cls(**data)
+
+    def with_(self, **changes: Any) -> PackingScene:
+        """A copy with some parameters changed (validated again)."""
+        return replace(self, **changes)
+
+
+def _check_packing_file(path: str) -> None:
+    """A stored packing must exist and be a LAMMPS data file of spheres."""
+    if not os.path.isfile(path):
+        raise ValueError(f"no packing file {path!r}")
+    with open(path, errors="replace") as fh:
+        head = fh.read(4096)
+    if " atoms" not in head or "xlo xhi" not in head:
+        raise ValueError(f"{path!r} is not a LAMMPS data file (no atom count or box bounds in "
+                         "its header)")
