@@ -1,8 +1,9 @@
 """The package's import graph: no cycles, and each layer imports only the layers below it.
 
-The layers (docs/architecture.md), lowest first: ``core`` (nothing but itself), ``chain``
-(core), ``figures`` (core, chain), ``paper2013`` (core, chain, figures), then the commands
-``demo`` and ``cli``. Every
+The layers (docs/architecture.md), lowest first: ``core`` (nothing but itself), the scenes
+``chain`` (core) and ``packing`` (core; chain for the reference solver of a strip, which is a
+chain of rows), ``figures`` (core, the scenes), ``paper2013`` (core, chain, figures), then the
+commands ``demo`` and ``cli``. Every
 ``import`` of a granwave module counts, at module level or inside a function.
 """
 
@@ -20,10 +21,11 @@ PACKAGE = next(Path(p) for p in granwave.__path__ if (Path(p) / "core").is_dir()
 ALLOWED = {
     "core": {"core"},
     "chain": {"core", "chain"},
-    "figures": {"core", "chain", "figures"},
+    "packing": {"core", "chain", "packing"},
+    "figures": {"core", "chain", "packing", "figures"},
     "paper2013": {"core", "chain", "figures", "paper2013"},
-    "cli": {"core", "chain", "figures", "paper2013", "cli", "demo"},
-    "demo": {"core", "chain", "figures", "demo"},
+    "cli": {"core", "chain", "packing", "figures", "paper2013", "cli", "demo"},
+    "demo": {"core", "chain", "packing", "figures", "demo"},
 }
 
 
