@@ -91,14 +91,17 @@ def _contacts(text: str) -> list[int]:
     return values
 
 
-def _add_scene_options(p: argparse.ArgumentParser) -> None:
+def _add_law_options(p: argparse.ArgumentParser) -> None:
     from granwave.core.law import MODELS, PAG_FORMS  # the names' one list, in contact_law.h
 
-    p.add_argument("--beads", type=_positive_int, default=100, help="beads in the chain")
-    p.add_argument("--model", choices=tuple(MODELS), default="pag",
-                   help="contact law")
+    p.add_argument("--model", choices=tuple(MODELS), default="pag", help="contact law")
     p.add_argument("--pag-form", choices=tuple(PAG_FORMS), default="printed",
                    help="PAG law as printed in the paper, or with its defects removed")
+
+
+def _add_scene_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--beads", type=_positive_int, default=100, help="beads in the chain")
+    _add_law_options(p)
     p.add_argument("--dt", type=_positive_float, default=5e-9, help="time step (s)")
     p.add_argument("--sample-every", type=_positive_int, default=200,
                    help="steps between per-contact force samples")
@@ -187,8 +190,6 @@ def _parser() -> argparse.ArgumentParser:
 
 def _add_packing_parser(sub: Any) -> None:
     """granwave packing: the interface is fixed (scripts outside the project rely on it)."""
-    from granwave.core.law import MODELS, PAG_FORMS  # the names' one list, in contact_law.h
-
     p = sub.add_parser(
         "packing", formatter_class=_Formatter, help="run a 2-D packing hit by a pulse or a striker",
         description="Run a planar packing of spheres (hex or square lattice, or a disordered "
@@ -215,9 +216,7 @@ def _add_packing_parser(sub: Any) -> None:
     p.add_argument("--v", type=_positive_float, default=None, help="striker speed (m/s)")
     p.add_argument("--direction", type=float, default=90.0,
                    help="bead load: direction of the force, degrees from +x")
-    p.add_argument("--model", choices=tuple(MODELS), default="pag", help="contact law")
-    p.add_argument("--pag-form", choices=tuple(PAG_FORMS), default="printed",
-                   help="PAG law as printed in the paper, or with its defects removed")
+    _add_law_options(p)
     step = p.add_mutually_exclusive_group()
     step.add_argument("--dt", type=_positive_float, default=None,
                       help="time step (s); default 5e-9")

@@ -9,22 +9,17 @@ from typing import Any
 
 import numpy as np
 
-from granwave.core.law import MODELS, PAG_FORMS, ContactLaw
+from granwave.core.law import ContactLaw, check_names
 from granwave.core.material import Material
-from granwave.core.timestep import ImpactLoad, suggest_timestep
+from granwave.core.timestep import ImpactLoad, resolve_timestep
 
 PROFILES = ("uniform", "alternating", "tapered")
-
-# the default time step: the paper's (Sect. 3.1)
-DEFAULT_TIMESTEP = 5e-9
 
 # fewest time steps per pulse before a warning (as fix halfsine's)
 MIN_PULSE_STEPS = 20.0
 
 # relative mismatch tolerated between a given impulse and 2 P T / pi
 _LOAD_RTOL = 1e-9
-
-
 
 
 @dataclass(frozen=True)
@@ -55,7 +50,7 @@ class ChainScene:
         Pulse amplitude (N), duration (s) and impulse (N s).
     dt : float, optional
         Time step (s). Default: the paper's 5 ns, or, with ``target_error``, the step
-        :func:`granwave.core.timestep.suggest_timestep` picks for it.
+        :func:`granwave.core.timestep.suggest_timestep` picks for it (both only if they agree).
     t_end : float
         Simulated time (s).
     target_error : float, optional
@@ -95,11 +90,7 @@ class ChainScene:
             raise ValueError(f"radius2 must be > 0, got {self.radius2}")
         if self.profile == "tapered" and not (self.taper > 0 and self.taper != 1.0):
             raise ValueError(f"taper must be > 0 and not 1 for a tapered chain, got {self.taper}")
-        if self.model not in MODELS:
-            raise ValueError(f"unknown model {self.model!r}: expected one of {tuple(MODELS)}")
-        if self.pag_form not in PAG_FORMS:
-            raise ValueError(f"unknown pag_form {self.pag_form!r}: expected one of "
-                             f"{tuple(PAG_FORMS)}")
+        check_names(self.model, self.pag_form)
         if not self.T > 0:
             raise ValueError(f"pulse duration T must be > 0, got {self.T}")
         if self.P is None and self.impulse is None:
@@ -115,8 +106,8 @@ class ChainScene:
                     f"contradictory load: P = {self.P} N and T = {self.T} s give an impulse of "
                     f"{implied} N s, not impulse = {self.impulse} N s; give P or impulse"
                 )
-        self._resolve_timestep()
-        assert self.dt is not None
+        object.__setattr__(self, "dt", resolve_timestep(self.dt, self.target_error,
+                                                        self.impact_load))
         if not self.dt > 0:
             raise ValueError(f"time step dt must be > 0, got {self.dt}")
         if not self.t_end > self.dt:
@@ -133,21 +124,6 @@ class ChainScene:
             if not isinstance(value, int) or value < (0 if name == "sample_every" else 1):
                 raise ValueError(f"{name} must be an integer >= "
                                  f"{0 if name == 'sample_every' else 1}, got {value!r}")
-
-    def _resolve_timestep(self) -> None:
-        """Fill in dt: the paper's 5 ns, or the step suggested for ``target_error``."""
-        if self.target_error is None:
-            if self.dt is None:
-                object.__setattr__(self, "dt", DEFAULT_TIMESTEP)
-            return
-        suggested = suggest_timestep(self.impact_load(), self.target_error)
-        if self.dt is None:
-            object.__setattr__(self, "dt", suggested)
-        elif self.dt != suggested:
-            raise ValueError(
-                f"contradictory time step: dt = {self.dt} s, but target_error = "
-                f"{self.target_error} asks for dt = {suggested} s; give one of them"
-            )
 
     @property
     def amplitude(self) -> float:

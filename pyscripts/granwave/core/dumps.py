@@ -20,8 +20,28 @@ from granwave.core.contacts import ContactIndex
 from granwave.core.streaming import Frame
 
 
+class _Table:
+    """Named columns of one snapshot (``columns`` and ``data`` of the frame types below)."""
+
+    columns: tuple[str, ...]
+    data: NDArray[np.float64]
+
+    def column(self, name: str) -> NDArray[np.float64]:
+        """Return one column by name.
+
+        Raises
+        ------
+        KeyError
+            If the file has no such column; the message lists the ones it has.
+        """
+        try:
+            return self.data[:, self.columns.index(name)]
+        except ValueError:
+            raise KeyError(f"no column {name!r} in dump; columns are {self.columns}") from None
+
+
 @dataclass(frozen=True)
-class LocalFrame:
+class LocalFrame(_Table):
     """One snapshot of a ``dump local`` file.
 
     Attributes
@@ -38,18 +58,42 @@ class LocalFrame:
     columns: tuple[str, ...]
     data: NDArray[np.float64]
 
-    def column(self, name: str) -> NDArray[np.float64]:
-        """Return one column by name.
 
-        Raises
-        ------
-        KeyError
-            If the file has no such column; the message lists the ones it has.
-        """
-        try:
-            return self.data[:, self.columns.index(name)]
-        except ValueError:
-            raise KeyError(f"no column {name!r} in dump; columns are {self.columns}") from None
+def _snapshots(path: str | Path, count_item: str, rows_item: str, kind: str,
+               ) -> Iterator[tuple[int, list[str], tuple[str, ...], NDArray[np.float64]]]:
+    """The snapshots of a LAMMPS text dump: step, the header lines between the count and the
+    rows, the column names and the rows (float64).
+
+    ``count_item`` is what follows ``ITEM: NUMBER OF`` (``ENTRIES`` or ``ATOMS``),
+    ``rows_item`` the item that names the columns (``ENTRIES`` or ``ATOMS``) and ``kind`` the
+    name of such a dump in messages.
+    """
+    with open(path) as fh:
+        while True:
+            line = fh.readline()
+            if not line:
+                return
+            if not line.startswith("ITEM: TIMESTEP"):
+                raise ValueError(f"{path}: expected 'ITEM: TIMESTEP', got {line.strip()!r}")
+            step = int(fh.readline())
+            if not fh.readline().startswith(f"ITEM: NUMBER OF {count_item}"):
+                raise ValueError(f"{path}: step {step} is not a {kind} snapshot")
+            rows = int(fh.readline())
+            header: list[str] = []
+            line = fh.readline()
+            while not line.startswith(f"ITEM: {rows_item}"):
+                if not line:
+                    raise ValueError(f"{path}: step {step} has no {rows_item} header")
+                header.append(line)
+                line = fh.readline()
+            columns = tuple(line.split()[2:])
+            text = [fh.readline() for _ in range(rows)]
+            if rows and not text[-1]:
+                raise ValueError(f"{path}: step {step} is truncated")
+            data = (
+                np.loadtxt(text, ndmin=2) if rows else np.empty((0, len(columns)), dtype=float)
+            )
+            yield step, header, columns, data
 
 
 def read_local(path: str | Path) -> Iterator[LocalFrame]:
@@ -70,30 +114,8 @@ def read_local(path: str | Path) -> Iterator[LocalFrame]:
     ValueError
         If the file is not a ``dump local`` file or a snapshot is truncated.
     """
-    with open(path) as fh:
-        while True:
-            line = fh.readline()
-            if not line:
-                return
-            if not line.startswith("ITEM: TIMESTEP"):
-                raise ValueError(f"{path}: expected 'ITEM: TIMESTEP', got {line.strip()!r}")
-            step = int(fh.readline())
-            if not fh.readline().startswith("ITEM: NUMBER OF ENTRIES"):
-                raise ValueError(f"{path}: step {step} is not a dump local snapshot")
-            rows = int(fh.readline())
-            header = fh.readline()
-            while not header.startswith("ITEM: ENTRIES"):
-                header = fh.readline()
-                if not header:
-                    raise ValueError(f"{path}: step {step} has no ENTRIES header")
-            columns = tuple(header.split()[2:])
-            text = [fh.readline() for _ in range(rows)]
-            if rows and not text[-1]:
-                raise ValueError(f"{path}: step {step} is truncated")
-            data = (
-                np.loadtxt(text, ndmin=2) if rows else np.empty((0, len(columns)), dtype=float)
-            )
-            yield LocalFrame(step, columns, data)
+    for step, _, columns, data in _snapshots(path, "ENTRIES", "ENTRIES", "dump local"):
+        yield LocalFrame(step, columns, data)
 
 
 # what the granwave inputs write per contact: compute property/local patom1 patom2 as c_pid[1..2]
@@ -182,7 +204,7 @@ def contact_frames(path: str | Path, index: ContactIndex, dt: float) -> Iterator
 
 
 @dataclass(frozen=True)
-class AtomFrame:
+class AtomFrame(_Table):
     """One snapshot of a per-atom ``dump custom`` (or ``dump atom``) file.
 
     Attributes
@@ -206,19 +228,6 @@ class AtomFrame:
     columns: tuple[str, ...]
     data: NDArray[np.float64]
 
-    def column(self, name: str) -> NDArray[np.float64]:
-        """Return one column by name.
-
-        Raises
-        ------
-        KeyError
-            If the file has no such column; the message lists the ones it has.
-        """
-        try:
-            return self.data[:, self.columns.index(name)]
-        except ValueError:
-            raise KeyError(f"no column {name!r} in dump; columns are {self.columns}") from None
-
 
 def read_atoms(path: str | Path) -> Iterator[AtomFrame]:
     """Iterate over the snapshots of a per-atom ``dump custom`` file.
@@ -241,31 +250,10 @@ def read_atoms(path: str | Path) -> Iterator[AtomFrame]:
     ValueError
         If the file is not a per-atom dump or a snapshot is truncated.
     """
-    with open(path) as fh:
-        while True:
-            line = fh.readline()
-            if not line:
-                return
-            if not line.startswith("ITEM: TIMESTEP"):
-                raise ValueError(f"{path}: expected 'ITEM: TIMESTEP', got {line.strip()!r}")
-            step = int(fh.readline())
-            if not fh.readline().startswith("ITEM: NUMBER OF ATOMS"):
-                raise ValueError(f"{path}: step {step} is not a per-atom snapshot")
-            rows = int(fh.readline())
-            bounds = fh.readline()
-            if not bounds.startswith("ITEM: BOX BOUNDS"):
-                raise ValueError(f"{path}: step {step} has no BOX BOUNDS")
-            flags = bounds.split()[3:]
-            boundary = tuple(f for f in flags if f not in ("xy", "xz", "yz", "abc", "origin"))
-            box = np.array([[float(v) for v in fh.readline().split()[:2]] for _ in range(3)])
-            header = fh.readline()
-            if not header.startswith("ITEM: ATOMS"):
-                raise ValueError(f"{path}: step {step} has no ATOMS header")
-            columns = tuple(header.split()[2:])
-            text = [fh.readline() for _ in range(rows)]
-            if rows and not text[-1]:
-                raise ValueError(f"{path}: step {step} is truncated")
-            data = (
-                np.loadtxt(text, ndmin=2) if rows else np.empty((0, len(columns)), dtype=float)
-            )
-            yield AtomFrame(step, boundary, box, columns, data)
+    for step, header, columns, data in _snapshots(path, "ATOMS", "ATOMS", "per-atom"):
+        if not header or not header[0].startswith("ITEM: BOX BOUNDS"):
+            raise ValueError(f"{path}: step {step} has no BOX BOUNDS")
+        flags = header[0].split()[3:]
+        boundary = tuple(f for f in flags if f not in ("xy", "xz", "yz", "abc", "origin"))
+        box = np.array([[float(v) for v in line.split()[:2]] for line in header[1:4]])
+        yield AtomFrame(step, boundary, box, columns, data)

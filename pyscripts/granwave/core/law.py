@@ -75,6 +75,14 @@ PAG_FORMS = _names("pag_form")
 THORNTON_PRESSURES = _names("thornton_pressure")
 
 
+def check_names(model: str, pag_form: str) -> None:
+    """Raise ValueError naming an unknown model or PAG form (the names of contact_law.h)."""
+    if model not in MODELS:
+        raise ValueError(f"unknown model {model!r}: expected one of {tuple(MODELS)}")
+    if pag_form not in PAG_FORMS:
+        raise ValueError(f"unknown pag_form {pag_form!r}: expected one of {tuple(PAG_FORMS)}")
+
+
 def build_id() -> str:
     """The plugin build's id: a sha256 of its sources and LAMMPS version (``gw_build_id``)."""
     fn = _lib().gw_build_id

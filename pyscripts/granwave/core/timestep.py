@@ -42,7 +42,7 @@ one term dominates, e.g. the pulse term for short pulses, the contact terms for 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,6 +65,9 @@ B = 1.0
 #    term: the printed PAG law's force jumps (-1.6 % at the area-law switch) give an O(dt)
 #    error (fit: 0.0095)
 C = 0.01
+# the step a scene takes without dt or target_error: the paper's (Sect. 3.1)
+DEFAULT_TIMESTEP = 5e-9
+
 # never more than this fraction of T or t_c, whatever the target
 MAX_FRACTION_T = 0.25
 MAX_FRACTION_TC = 0.5
@@ -210,3 +213,24 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
     if load.printed_pag:
         steps.append(min(target_error / c, MAX_FRACTION_TC) * tc)
     return min(steps)
+
+
+def resolve_timestep(dt: float | None, target_error: float | None,
+                     load: Callable[[], ImpactLoad]) -> float:
+    """The time step of a scene: ``dt``, the rule's step for ``target_error``, or the default.
+
+    Both may be given only if they agree (the rule's step is reproducible, so a scene stored
+    with both is read back unchanged); ``load`` is called only for a ``target_error``.
+
+    Raises
+    ------
+    ValueError
+        If ``dt`` contradicts the step ``target_error`` asks for.
+    """
+    if target_error is None:
+        return DEFAULT_TIMESTEP if dt is None else dt
+    suggested = suggest_timestep(load(), target_error)
+    if dt is not None and dt != suggested:
+        raise ValueError(f"contradictory time step: dt = {dt} s, but target_error = "
+                         f"{target_error} asks for dt = {suggested} s; give one of them")
+    return suggested

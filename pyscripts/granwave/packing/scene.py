@@ -9,15 +9,14 @@ from typing import Any
 
 import numpy as np
 
-from granwave.core.law import MODELS, PAG_FORMS, ContactLaw
+from granwave.core.law import ContactLaw, check_names
 from granwave.core.material import Material
-from granwave.core.timestep import ImpactLoad, suggest_timestep
+from granwave.core.timestep import ImpactLoad, resolve_timestep
 
 LATTICES = ("hex", "square", "random")
 LOADS = ("row", "bead", "striker")
 
-# the default time step and pulse (the paper's, Sect. 3.1-3.2, as for chains)
-DEFAULT_TIMESTEP = 5e-9
+# the default pulse (the paper's, Sect. 3.2, as for chains)
 DEFAULT_P = 20e3
 DEFAULT_T = 10e-6
 
@@ -141,13 +140,12 @@ class PackingScene:
                              f"{self.direction}; give one bead (load 'bead') another direction")
         if not self.radius > 0:
             raise ValueError(f"radius must be > 0, got {self.radius}")
-        if self.model not in MODELS:
-            raise ValueError(f"unknown model {self.model!r}: expected one of {tuple(MODELS)}")
-        if self.pag_form not in PAG_FORMS:
-            raise ValueError(f"unknown pag_form {self.pag_form!r}: expected one of "
-                             f"{tuple(PAG_FORMS)}")
-        self._resolve_timestep()
-        assert self.dt is not None
+        check_names(self.model, self.pag_form)
+        if self.target_error is not None and self.load == "striker":
+            raise ValueError("target_error needs a pulse load for now (the rule for a striker "
+                             "comes with issue 9); give dt")
+        object.__setattr__(self, "dt", resolve_timestep(self.dt, self.target_error,
+                                                        self.impact_load))
         if not self.dt > 0:
             raise ValueError(f"time step dt must be > 0, got {self.dt}")
         if not self.t_end > self.dt:
@@ -156,22 +154,6 @@ class PackingScene:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-
-    def _resolve_timestep(self) -> None:
-        """Fill in dt: 5 ns, or the step suggested for ``target_error`` (a given dt must be it)."""
-        if self.target_error is None:
-            if self.dt is None:
-                object.__setattr__(self, "dt", DEFAULT_TIMESTEP)
-            return
-        if self.load == "striker":
-            raise ValueError("target_error needs a pulse load for now (the rule for a striker "
-                             "comes with issue 9); give dt")
-        suggested = suggest_timestep(self.impact_load(), self.target_error)
-        if self.dt is None:
-            object.__setattr__(self, "dt", suggested)
-        elif self.dt != suggested:
-            raise ValueError(f"contradictory time step: dt = {self.dt} s, but target_error = "
-                             f"{self.target_error} asks for dt = {suggested} s; give one of them")
 
     @property
     def steps(self) -> int:

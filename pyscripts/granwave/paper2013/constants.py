@@ -10,8 +10,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from granwave.chain.scene import DEFAULT_TIMESTEP, ChainScene
+from granwave.chain.scene import ChainScene
 from granwave.core.material import BRASS
+from granwave.core.timestep import DEFAULT_TIMESTEP
 
 # the paper's brass beads (Sect. 3.2; ChainScene's default material) and time step (Sect. 3.1)
 PAPER_MATERIAL = BRASS
