@@ -199,35 +199,39 @@ def _add_packing_parser(sub: Any) -> None:
                     "ranks and rank 0 writes the files.")
     p.add_argument("--lattice", choices=("hex", "square", "random"), required=True,
                    help="hex or square lattice (rows along x), or a disordered packing")
-    p.add_argument("--across", type=_positive_int, required=True, help="beads per row (NX)")
-    p.add_argument("--rows", type=_positive_int, required=True, help="rows (NY)")
+    p.add_argument("--across", metavar="NX", type=_positive_int, required=True,
+                   help="beads per row (NX)")
+    p.add_argument("--rows", metavar="NY", type=_positive_int, required=True, help="rows (NY)")
     p.add_argument("--periodic-across", action="store_true", help="periodic along x")
-    p.add_argument("--polydispersity", type=float, default=0.0,
+    p.add_argument("--polydispersity", metavar="S", type=float, default=0.0,
                    help="random: radii uniform in R (1 +- S), S in [0, 1)")
-    p.add_argument("--seed", type=_positive_int, default=1, help="random: preparation seed")
-    p.add_argument("--packing", type=Path, default=None,
+    p.add_argument("--seed", metavar="K", type=_positive_int, default=1,
+                   help="random: preparation seed")
+    p.add_argument("--packing", metavar="FILE", type=Path, default=None,
                    help="reuse a stored packing (a packing.data) instead of building one")
     p.add_argument("--load", choices=("row", "bead", "striker"), required=True,
                    help="half-sine force on row 0 or on its middle bead, or a striker bead")
-    p.add_argument("--P", type=_positive_float, default=None,
+    p.add_argument("--P", metavar="N", type=_positive_float, default=None,
                    help="pulse amplitude (N); default 20e3 for row and bead loads")
-    p.add_argument("--T", type=_positive_float, default=None,
+    p.add_argument("--T", metavar="S", type=_positive_float, default=None,
                    help="pulse duration (s); default 10e-6 for row and bead loads")
-    p.add_argument("--v", type=_positive_float, default=None, help="striker speed (m/s)")
-    p.add_argument("--direction", type=float, default=90.0,
+    p.add_argument("--v", metavar="M/S", type=_positive_float, default=None,
+                   help="striker speed (m/s)")
+    p.add_argument("--direction", metavar="DEG", type=float, default=90.0,
                    help="bead load: direction of the force, degrees from +x")
     _add_law_options(p)
     step = p.add_mutually_exclusive_group()
-    step.add_argument("--dt", type=_positive_float, default=None,
+    step.add_argument("--dt", metavar="S", type=_positive_float, default=None,
                       help="time step (s); default 5e-9")
-    step.add_argument("--target-error", type=_positive_float, default=None,
+    step.add_argument("--target-error", metavar="E", type=_positive_float, default=None,
                       help="largest relative peak-force error wanted; sets the time step")
-    p.add_argument("--t-end", type=_positive_float, required=True, help="simulated time (s)")
-    p.add_argument("--sample-every", type=_positive_int, default=20,
+    p.add_argument("--t-end", metavar="S", type=_positive_float, required=True,
+                   help="simulated time (s)")
+    p.add_argument("--sample-every", metavar="N", type=_positive_int, default=20,
                    help="steps between per-contact samples")
-    p.add_argument("--atoms-every", type=int, default=0,
+    p.add_argument("--atoms-every", metavar="N", type=int, default=0,
                    help="steps between per-atom dumps (OVITO, MDAnalysis); 0: none")
-    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--out", metavar="DIR", type=Path, required=True, help="output directory")
 
 
 def _mpi_world() -> Any:
