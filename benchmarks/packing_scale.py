@@ -11,7 +11,9 @@ of the same script, interleaved, on this (shared, noisy) machine. Parts:
   gran/hertz/history on the same packing and load;
 - ``strong``: 1 against 2 MPI ranks on ~1e5 grains; ``weak``: ~5e4 grains on 1 rank against
   ~1e5 on 2;
-- ``memory``: LAMMPS' memory per rank and the analysis's peak RSS on ~1e6 grains.
+- ``newton``: what ``newton on`` (refused by gran/ep) would buy, measured on
+  gran/hertz/history with newton off and on, on 1 and 2 ranks;
+- ``memory``: LAMMPS' memory per rank and the peak RSS of the run on ~1e6 grains.
 
 Usage::
 
@@ -45,14 +47,14 @@ def side(grains: float) -> int:
 
 
 def lmp_run(n: int, steps: int, model: str, work: Path, ranks: int = 1,
-            dt: float = 5e-9) -> dict[str, float]:
+            dt: float = 5e-9, newton: str = "off") -> dict[str, float]:
     """One run of packing.in; loop seconds, steps, atoms and memory (MiB per rank)."""
     work.mkdir(parents=True, exist_ok=True)
     log = work / "log.lammps"
     cmd = [str(BIN / "lmp"), "-in", input_path("packing.in"), "-log", str(log),
            "-screen", "none", "-var", "nx", str(n), "-var", "ny", str(n),
            "-var", "model", model, "-var", "dt", repr(dt), "-var", "t_end", repr(steps * dt),
-           "-var", "thermo_every", str(steps), "-var", "out", str(work)]
+           "-var", "thermo_every", str(steps), "-var", "out", str(work), "-var", "newton", newton]
     if ranks > 1:
         cmd = [shutil.which("mpiexec", path=str(BIN)) or "mpiexec", "-n", str(ranks), *cmd]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
@@ -123,6 +125,22 @@ def part_scaling(grains: float, steps: int, rounds: int, work: Path) -> list[str
             f"{w / s2 * atoms['big'] / (2 * atoms['half']):.2f}"]
 
 
+def part_newton(grains: float, steps: int, rounds: int, work: Path) -> list[str]:
+    """What newton on would buy: gran/hertz/history with newton off and on, 1 and 2 ranks."""
+    n = side(grains)
+    t: dict[tuple[str, int], list[float]] = {}
+    for k in range(rounds):
+        for newton in ("off", "on"):
+            for ranks in (1, 2):
+                r = lmp_run(n, steps, "hertz/history", work / f"n{k}{newton}{ranks}", ranks,
+                            newton=newton)
+                t.setdefault((newton, ranks), []).append(r["loop"])
+    med = {key: statistics.median(v) for key, v in t.items()}
+    return [f"newton, gran/hertz/history on {n}x{n}, {steps} steps: off/on loop time "
+            f"{med[('off', 1)] / med[('on', 1)]:.3f} on 1 rank, "
+            f"{med[('off', 2)] / med[('on', 2)]:.3f} on 2 ranks"]
+
+
 def part_memory(grains: float, steps: int, work: Path) -> list[str]:
     n = side(grains)
     r = lmp_run(n, steps, "pag", work / "mem")
@@ -137,7 +155,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--parts", nargs="+", default=["end-to-end", "cost", "strong", "memory"],
-                    choices=("end-to-end", "cost", "strong", "weak", "memory"))
+                    choices=("end-to-end", "cost", "strong", "weak", "newton", "memory"))
     ap.add_argument("--grains", type=float, default=1e5)
     ap.add_argument("--memory-grains", type=float, default=1e6)
     ap.add_argument("--steps", type=int, default=2000)
@@ -153,6 +171,8 @@ def main() -> int:
                 new = part_end_to_end(args.grains, work)
             elif part == "cost":
                 new = part_cost(args.grains, args.steps, args.rounds, work)
+            elif part == "newton":
+                new = part_newton(args.grains, args.steps, args.rounds, work)
             elif part in ("strong", "weak"):
                 if any("strong scaling" in x for x in lines):
                     continue
