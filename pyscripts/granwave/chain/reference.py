@@ -35,6 +35,24 @@ checks (:func:`solve_scene` at smaller tolerances) show that it suffices.
 The pulse switches off at ``T`` with a kink in ``f(t)``; ``[0, T]`` and ``[T, t_end]`` are
 integrated separately.
 
+Rows of beads
+-------------
+The same equations describe a plane wave across a periodic strip of a lattice (every bead of a
+row moves alike, along the wave): "bead" i is then any bead of row i, and contact k is each of
+the ``z`` contacts a bead of row k has with row k + 1, whose centres are offset by ``s`` across
+and ``h`` along the wave (:class:`RowGeometry`). The state variable of a contact is then the
+approach ``Delta_k = u_k - u_{k+1}`` instead of the overlap, and::
+
+    alpha_k = d - sqrt(s^2 + (h - Delta_k)^2),
+    m u_k'' = z F(alpha_{k-1}) c_{k-1} - z F(alpha_k) c_k,   c_k = d alpha_k / d Delta_k
+                                                                 = (h - Delta_k) / r_k,
+
+with ``r_k`` the centre distance: the component along the wave of the ``z`` contact forces,
+which derives from the potential ``z U(alpha_k)``. As ``alpha`` grows with ``Delta``
+(``c > 0``), both turn at the same instants, and the memory is kept on ``Delta``. The chain is
+the special case ``s = 0`` with the overlap itself as state (:attr:`ChainModel.geometry` None,
+left exactly as it was).
+
 Peaks and arrivals
 ------------------
 The force at a contact never exceeds the loading force at its current ``alpha_max``, and the
@@ -79,6 +97,87 @@ _TURN_MARGIN = 1e-12
 
 
 @dataclass(frozen=True)
+class RowGeometry:
+    """Contacts between two rows of beads offset by ``s`` across and ``h`` along the wave.
+
+    A bead of one row touches ``z`` beads of the next, each at centre distance
+    ``r = sqrt(s^2 + (h - Delta)^2)`` when the rows have approached by ``Delta``; the contact's
+    overlap is ``d - r`` (module docstring, "Rows of beads"). Hexagonal rows: ``s = a/2``,
+    ``h = sqrt(3)/2 a``, ``z = 2``; square rows (a chain per column): ``s = 0``, ``h = a``,
+    ``z = 1``, with ``a`` the lattice constant (just over ``d``).
+
+    Parameters
+    ----------
+    s, h : float
+        Offsets across and along the wave of the centres of touching beads at rest (m).
+    d : float
+        Sum of the two radii: the centre distance at first touch (m).
+    z : int
+        Contacts of a bead with the next row.
+    small_strain : bool
+        Freeze the contact angle at its rest value: ``alpha = d - r0 + Delta h / r0`` and
+        ``c = h / r0``, the linearised mapping (``alpha = Delta cos 30`` for hexagonal rows),
+        kept to show what the exact geometry changes.
+    """
+
+    s: float
+    h: float
+    d: float
+    z: int = 1
+    small_strain: bool = False
+
+    def __post_init__(self) -> None:
+        if not (self.s >= 0 and self.h > 0 and self.d > 0):
+            raise ValueError(f"need s >= 0, h > 0, d > 0, got s = {self.s}, h = {self.h}, "
+                             f"d = {self.d}")
+        if isinstance(self.z, bool) or not isinstance(self.z, int) or self.z < 1:
+            raise ValueError(f"z must be an integer >= 1, got {self.z!r}")
+        if not math.hypot(self.s, self.h) >= self.d:
+            raise ValueError(f"rows overlap at rest: centre distance {math.hypot(self.s, self.h)}"
+                             f" < d = {self.d}")
+
+    @property
+    def rest(self) -> float:
+        """Centre distance at rest, ``sqrt(s^2 + h^2)`` (m)."""
+        return math.hypot(self.s, self.h)
+
+    def touch(self) -> float:
+        """The approach at which the beads first touch (``alpha = 0``; m)."""
+        r0 = self.rest
+        if self.small_strain:
+            return (r0 - self.d) * r0 / self.h
+        # h - sqrt(d^2 - s^2), free of cancellation
+        return (r0 - self.d) * (r0 + self.d) / (self.h + math.sqrt(self.d**2 - self.s**2))
+
+    def distance(self, delta: FloatArray) -> FloatArray:
+        """Centre distance at approach ``delta`` (m)."""
+        return np.hypot(self.s, self.h - delta)
+
+    def overlap(self, delta: FloatArray) -> FloatArray:
+        """Overlap ``d - r`` at approach ``delta`` (m).
+
+        Written as ``(d - r0) + Delta (2 h - Delta) / (r0 + r)`` (``r0^2 - r^2`` factored), free
+        of the cancellation of ``d - r`` for overlaps far below ``d``.
+        """
+        r0 = self.rest
+        if self.small_strain:
+            return (self.d - r0) + delta * (self.h / r0)
+        return (self.d - r0) + delta * (2.0 * self.h - delta) / (r0 + self.distance(delta))
+
+    def slope(self, delta: FloatArray) -> FloatArray:
+        """``d alpha / d Delta = (h - Delta) / r``: the cosine of the contact's angle."""
+        if self.small_strain:
+            return np.full_like(np.asarray(delta, dtype=float), self.h / self.rest)
+        return (self.h - delta) / self.distance(delta)
+
+    def curvature(self, delta: FloatArray) -> FloatArray:
+        """``d^2 alpha / d Delta^2 = -s^2 / r^3`` (1/m)."""
+        if self.small_strain:
+            return np.zeros_like(np.asarray(delta, dtype=float))
+        return -self.s**2 / self.distance(delta) ** 3
+
+
+@dataclass(frozen=True)
 class ChainModel:
     """The ODE system of a bead chain: masses, contacts, law and load.
 
@@ -96,6 +195,10 @@ class ChainModel:
         Initial bead velocities (m/s); zero by default.
     gap : float
         Initial gap between neighbours (m): every overlap starts at ``-gap``.
+    geometry : RowGeometry, optional
+        Beads that stand for rows of a lattice, their contacts offset (module docstring,
+        "Rows of beads"); the rest gap is then the geometry's (``gap`` must be 0). None: a
+        chain, contacts along its axis, the overlap itself the state.
     """
 
     masses: FloatArray
@@ -105,6 +208,7 @@ class ChainModel:
     T: float = 1.0
     v0: FloatArray | None = None
     gap: float = 0.0
+    geometry: RowGeometry | None = None
 
     def __post_init__(self) -> None:
         m = np.asarray(self.masses, dtype=float)
@@ -117,6 +221,9 @@ class ChainModel:
             raise ValueError(f"pulse duration T must be > 0, got {self.T}")
         if not self.gap >= 0:
             raise ValueError(f"gap must be >= 0, got {self.gap}")
+        if self.geometry is not None and self.gap != 0.0:
+            raise ValueError(f"a model with a geometry takes its gap from it, got gap = "
+                             f"{self.gap}")
         object.__setattr__(self, "masses", m)
         object.__setattr__(self, "rstar", r)
         if self.v0 is not None:
@@ -142,6 +249,32 @@ class ChainModel:
     def n_beads(self) -> int:
         """Number of beads."""
         return int(self.masses.size)
+
+    @property
+    def contacts_per_bead(self) -> int:
+        """Contacts each bead has with the next one (row): 1 for a chain, ``geometry.z``."""
+        return 1 if self.geometry is None else self.geometry.z
+
+    def rest_state(self) -> float:
+        """The state variable of every contact at rest: ``-gap``, or 0 (no approach)."""
+        return -self.gap if self.geometry is None else 0.0
+
+    def touch_state(self) -> float:
+        """The state variable at first touch (zero overlap)."""
+        return 0.0 if self.geometry is None else self.geometry.touch()
+
+    def overlap(self, x: FloatArray) -> FloatArray:
+        """Overlaps of contacts in state ``x`` (the state itself for a chain)."""
+        return x if self.geometry is None else self.geometry.overlap(x)
+
+    def axial_force(self, x: FloatArray, f: FloatArray) -> FloatArray:
+        """Force along the axis between two beads (rows) from the contact force ``f``.
+
+        ``f`` itself for a chain; ``z f c`` (:meth:`RowGeometry.slope`) for rows.
+        """
+        if self.geometry is None:
+            return f
+        return self.geometry.z * f * self.geometry.slope(x)
 
     @property
     def uniform(self) -> bool:
@@ -194,7 +327,16 @@ def chain_gap_rel() -> float:
     Read from the input's ``variable gap_rel index ...`` line (0 if it has none: beads
     just touching).
     """
-    text = Path(input_path("chain.in")).read_text()
+    return input_gap_rel("chain.in")
+
+
+def input_gap_rel(name: str) -> float:
+    """Default ``gap_rel`` of the installed input ``name`` (0 if it sets none).
+
+    The ``variable gap_rel index ...`` line of ``inputs/chain.in`` or ``inputs/packing.in``:
+    the gap between neighbours, in diameters.
+    """
+    text = Path(input_path(name)).read_text()
     found = re.search(r"^variable\s+gap_rel\s+index\s+(\S+)", text, re.MULTILINE)
     return float(found.group(1)) if found else 0.0
 
@@ -367,7 +509,8 @@ class ReferenceResult:
         dict
             ``t``, ``kinetic``, ``elastic``, ``dissipated``, ``work`` and
             ``balance`` = kinetic + elastic + dissipated - work (J), as ``v_balance`` of
-            ``inputs/chain.in``.
+            ``inputs/chain.in``. For rows (:class:`RowGeometry`), per bead of a row: ``z``
+            contacts each, the work on one bead of row 0.
         """
         idx = np.unique(np.r_[np.arange(0, self.t.size, max(1, every)), self.t.size - 1])
         m = self.model
@@ -376,8 +519,8 @@ class ReferenceResult:
         dis = np.empty(idx.size)
         for row, j in enumerate(idx):
             _, u = m.force(self.alpha[j], self.alpha_max[j])
-            pe[row] = u.sum()
-            dis[row] = m.dissipation(self.alpha_max[j]).sum()
+            pe[row] = u.sum() * m.contacts_per_bead
+            dis[row] = m.dissipation(self.alpha_max[j]).sum() * m.contacts_per_bead
         work = self.work[idx]
         return {"t": self.t[idx], "kinetic": ke, "elastic": pe, "dissipated": dis, "work": work,
                 "balance": ke + pe + dis - work}
@@ -431,9 +574,11 @@ def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
         [np.full(nc, a_scale), np.full(n, v_scale), [w_scale]])
     sl_a, sl_v = slice(0, nc), slice(nc, nc + n)
     # memory: a contact is loading (alpha_max = alpha) or on the branch of alpha_max[k]
+    # (kept on the state: the overlap, or the approach of rows, which turns with it)
     loading = np.ones(nc, dtype=bool)
     alpha_max = np.zeros(nc)
     margin = _TURN_MARGIN * a_scale
+    touch = model.touch_state()
     evaluations = 0
 
     def rhs_for(pulse_on: bool) -> Callable[[float, FloatArray], FloatArray]:
@@ -442,8 +587,9 @@ def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
         def rhs(t: float, y: FloatArray) -> FloatArray:
             nonlocal evaluations
             evaluations += 1
-            a, v = y[sl_a], y[sl_v]
-            f, _ = model.force(a, np.where(loading, a, alpha_max))
+            x, v = y[sl_a], y[sl_v]
+            f, _ = model.force(model.overlap(x), model.overlap(np.where(loading, x, alpha_max)))
+            f = model.axial_force(x, f)
             push = amp * math.sin(math.pi * t / dur) if pulse_on else 0.0
             out = np.empty_like(y)
             out[sl_a] = v[:-1] - v[1:]
@@ -459,7 +605,7 @@ def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
         return rhs
 
     def memory() -> FloatArray:
-        return np.maximum(np.where(loading, ys[-1][sl_a], alpha_max), 0.0)
+        return np.maximum(model.overlap(np.where(loading, ys[-1][sl_a], alpha_max)), 0.0)
 
     def climb(y: FloatArray) -> None:
         # contacts back above their alpha_max are on the loading curve again (the law's
@@ -467,7 +613,7 @@ def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
         up = ~loading & (y[sl_a] > alpha_max)
         loading[up] = True
 
-    y = np.concatenate([np.full(nc, -model.gap), v0, [0.0]])
+    y = np.concatenate([np.full(nc, model.rest_state()), v0, [0.0]])
     pulse_on = model.P != 0.0
     ts: list[float] = [0.0]
     ys: list[FloatArray] = [y]
@@ -505,7 +651,8 @@ def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
                     top = float(dense(tk)[k])
                     # a turn matters where alpha is a new maximum (> 0 and above the
                     # remembered one, beyond a rounding margin)
-                    ref = max(0.0, float(y0[k])) if loading[k] else float(alpha_max[k])
+                    ref = (max(touch, float(y0[k])) if loading[k]
+                           else float(alpha_max[k]))
                     if top > ref + margin and (first_turn is None or tk < first_turn[0]):
                         first_turn = (tk, k)
             if first_turn is not None:
@@ -537,10 +684,19 @@ def solve_chain(model: ChainModel, t_end: float, rtol: float = DEFAULT_RTOL,
     y_arr = np.asarray(ys)
     f_arr = np.asarray(fs)
     acc = f_arr[:, sl_v]
+    x, x_dot, x_ddot = y_arr[:, sl_a], f_arr[:, sl_a], acc[:, :-1] - acc[:, 1:]
+    if model.geometry is None:
+        alpha, alpha_dot, alpha_ddot = x, x_dot, x_ddot
+    else:                      # from the approach to the overlap, alpha(Delta)
+        g = model.geometry
+        slope = g.slope(x)
+        alpha = g.overlap(x)
+        alpha_dot = slope * x_dot
+        alpha_ddot = g.curvature(x) * x_dot**2 + slope * x_ddot
     return ReferenceResult(
-        model=model, t=t_arr, alpha=y_arr[:, sl_a], alpha_dot=f_arr[:, sl_a],
-        alpha_ddot=acc[:, :-1] - acc[:, 1:], alpha_max=np.asarray(ams), v=y_arr[:, sl_v],
-        work=y_arr[:, -1], rtol=rtol, evaluations=evaluations, wall=wall, events=events,
+        model=model, t=t_arr, alpha=alpha, alpha_dot=alpha_dot, alpha_ddot=alpha_ddot,
+        alpha_max=np.asarray(ams), v=y_arr[:, sl_v], work=y_arr[:, -1], rtol=rtol,
+        evaluations=evaluations, wall=wall, events=events,
     )
 
 
