@@ -103,8 +103,8 @@ def test_hertz_strip_reference_conserves_energy() -> None:
     """z F(alpha) c is the force of the potential z U(alpha(Delta)): the balance closes."""
     ref = solve_strip(strip_scene("hex", "hertz"), t_end=30e-6)
     assert np.all(ref.dissipated() == 0.0)
-    # measured ~5e-10 at rtol 1e-10 (the integrator's error); a force not derived from the
-    # overlap (e.g. the small-strain force on the exact overlap) misses by ~1e-3
+    # measured 1.5e-10 at rtol 1e-10 (the integrator's error); a force not derived from the
+    # overlap (the angle frozen, z F cos 30, on the exact overlap) misses by 1.9e-3
     assert ref.energy_closure() < 1e-8
 
 
