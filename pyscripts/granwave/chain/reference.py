@@ -127,12 +127,13 @@ class RowGeometry:
     small_strain: bool = False
 
     def __post_init__(self) -> None:
-        if not (self.s >= 0 and self.h > 0 and self.d > 0):
-            raise ValueError(f"need s >= 0, h > 0, d > 0, got s = {self.s}, h = {self.h}, "
-                             f"d = {self.d}")
+        if not (0 <= self.s < self.d and self.h > 0 and self.d > 0):
+            raise ValueError(f"need 0 <= s < d (beads that can touch), h > 0, d > 0, got "
+                             f"s = {self.s}, h = {self.h}, d = {self.d}")
         if isinstance(self.z, bool) or not isinstance(self.z, int) or self.z < 1:
             raise ValueError(f"z must be an integer >= 1, got {self.z!r}")
-        if not math.hypot(self.s, self.h) >= self.d:
+        # just touching (a = d) may round to a distance an ulp or two below d
+        if not math.hypot(self.s, self.h) >= self.d * (1.0 - 1e-14):
             raise ValueError(f"rows overlap at rest: centre distance {math.hypot(self.s, self.h)}"
                              f" < d = {self.d}")
 
