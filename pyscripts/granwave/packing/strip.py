@@ -17,10 +17,12 @@ square    0                a                1
 with ``a = (1 + gap_rel) d`` the lattice constant of ``inputs/packing.in`` (neighbours just
 over a diameter apart; ``gap_rel`` read from the installed input) and ``d = 2 R``.
 
->>> from granwave.packing import PackingScene                          # doctest: +SKIP
+>>> from granwave.packing import PackingScene
 >>> scene = PackingScene(lattice="hex", periodic_across=True, across=4, rows=20, load="row")
->>> ref = solve_strip(scene)                                            # doctest: +SKIP
->>> ref.alpha_max[-1]           # largest overlap per row pair k (rows k, k + 1)
+>>> ref = solve_strip(scene, t_end=40e-6)
+>>> am = ref.alpha_max[-1]      # largest overlap per row pair k (rows k and k + 1)
+>>> bool(am[0] > am[1] > 0)
+True
 """
 
 from __future__ import annotations
