@@ -1,0 +1,309 @@
+"""What a packing run shows: where its contacts are, and how the wave crossed them.
+
+Everything here is computed from a :class:`~granwave.packing.results.PackingResult` (the initial
+positions of the beads and one value per contact) and needs no dump:
+
+- :func:`impact_of` finds where the load acts: the loaded bead of a ``bead`` load, the middle of
+  row 0 for a striker, the line of row 0 for a ``row`` load;
+- :func:`contact_map` places each contact at the midpoint of its two beads (initial positions:
+  the beads move by less than an overlap, ~1e-4 d) with its distance and angle from the impact;
+- :func:`by_direction` groups contacts into angle bins; :func:`front_speeds` fits distance
+  against arrival time in each bin, over the whole bin and in bands of distance (the front
+  slows as the pulse spreads and decays, so one speed per direction is not the whole story);
+- :func:`energy_balance` gives the thermo columns as an energy budget.
+
+Angles are degrees from +x, measured at the impact point; a load along +y sees the packing in
+[0, 180] and its mirror line at 90. In a hexagonal lattice with rows along x the lines of
+touching beads through a bead run at 0, 60 and 120 degrees; 30, 90 and 150 lie between them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from granwave.packing.results import PackingResult
+from granwave.packing.scene import PackingScene
+
+FloatArray = NDArray[np.float64]
+
+# the angle bins of figures and summaries: every 30 degrees across the half-plane of a +y load
+DIRECTIONS = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0)
+HALF_WIDTH = 15.0
+
+
+@dataclass(frozen=True)
+class Impact:
+    """Where the load acts.
+
+    Attributes
+    ----------
+    x, y : float
+        The impact point (m): the loaded bead's centre, or the middle of row 0 (striker, row).
+    line : bool
+        A ``row`` load: the load acts on the whole of row 0, and distance is measured along +y
+        from its centre line (every contact then lies at 90 degrees).
+    bead : int
+        ID of the loaded bead (``bead`` load), else 0.
+    """
+
+    x: float
+    y: float
+    line: bool = False
+    bead: int = 0
+
+    def distance_angle(self, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Distance (m) and angle (degrees from +x, in (-180, 180]) of points from the impact."""
+        dx, dy = np.asarray(x) - self.x, np.asarray(y) - self.y
+        if self.line:
+            return dy, np.full(dy.shape, 90.0)
+        return np.hypot(dx, dy), np.degrees(np.arctan2(dy, dx))
+
+
+def row0(atoms: dict[str, FloatArray]) -> NDArray[np.bool_]:
+    """The beads of row 0, as ``inputs/packing.in`` groups them: lowest point within half the
+    largest radius of the lowest one."""
+    low = atoms["y"] - atoms["radius"]
+    return low < low.min() + 0.5 * atoms["radius"].max()
+
+
+def impact_of(scene: PackingScene, atoms: dict[str, FloatArray]) -> Impact:
+    """The impact of ``scene`` on the packing ``atoms`` (initial positions, as in a result).
+
+    The load point is the middle of row 0 (its x bounds); a bead load acts on row 0's bead
+    nearest it, the left one of two (the rule of ``inputs/packing.in``).
+    """
+    first = row0(atoms)
+    x, y = atoms["x"][first], atoms["y"][first]
+    xmid = 0.5 * (x.min() + x.max())
+    if scene.load == "bead":
+        # nearest the middle, the left one of a tie (ties to 1e-9 of a radius: round-off)
+        gap = np.round(np.abs(x - xmid) / (1e-9 * atoms["radius"].max()))
+        k = np.lexsort((x, gap))[0]
+        return Impact(float(x[k]), float(y[k]), bead=int(atoms["id"][first][k]))
+    return Impact(float(xmid), float(y.mean()), line=scene.load == "row")
+
+
+@dataclass(frozen=True)
+class ContactMap:
+    """Every contact of a run that carried force, placed in the packing.
+
+    Attributes
+    ----------
+    id1, id2 : ndarray of int
+        Atom IDs of each contact.
+    x, y : ndarray
+        Midpoint of the two beads' initial centres (m).
+    distance, angle : ndarray
+        From the impact (m; degrees from +x).
+    peak, arrival, dissipated, alpha_max : ndarray
+        Per contact: largest force (N), arrival of the wave (s, 1 % of the peak; NaN if not
+        reached), energy dissipated (J), largest overlap (m).
+    reached : ndarray of bool
+        Contacts the wave reached (peak above 1e-6 of the largest; the others only carry the
+        round-off forces of beads placed just touching).
+    impact : Impact
+        Where the load acts.
+    diameter : float
+        Mean bead diameter of the packing (m).
+    """
+
+    id1: NDArray[np.int64]
+    id2: NDArray[np.int64]
+    x: FloatArray
+    y: FloatArray
+    distance: FloatArray
+    angle: FloatArray
+    peak: FloatArray
+    arrival: FloatArray
+    dissipated: FloatArray
+    alpha_max: FloatArray
+    reached: NDArray[np.bool_]
+    impact: Impact
+    diameter: float
+
+    def __len__(self) -> int:
+        return int(self.peak.size)
+
+    def select(self, mask: NDArray[np.bool_]) -> ContactMap:
+        """The contacts where ``mask`` holds."""
+        values = {name: getattr(self, name)[mask] for name in self.__dataclass_fields__
+                  if name not in ("impact", "diameter")}
+        return ContactMap(**values, impact=self.impact, diameter=self.diameter)
+
+
+def contact_map(result: PackingResult) -> ContactMap:
+    """Place the contacts of ``result`` that carried force (those of ``contacts.csv``).
+
+    Contacts with a bead outside the initial packing (a striker) are left out: they have no
+    initial position.
+    """
+    atoms, c = result.atoms, result.contacts
+    ids = atoms["id"].astype(np.int64)
+    order = np.argsort(ids)
+    keep = result.carried_force()
+    pairs = c.pairs[keep]
+    where = np.searchsorted(ids, pairs, sorter=order)
+    where = np.minimum(where, ids.size - 1)
+    rows = order[where]
+    known = np.all(ids[rows] == pairs, axis=1)
+    rows, pairs = rows[known], pairs[known]
+    x = 0.5 * (atoms["x"][rows[:, 0]] + atoms["x"][rows[:, 1]])
+    y = 0.5 * (atoms["y"][rows[:, 0]] + atoms["y"][rows[:, 1]])
+    impact = impact_of(result.scene, atoms)
+    distance, angle = impact.distance_angle(x, y)
+    sel = np.nonzero(keep)[0][known]
+    return ContactMap(pairs[:, 0], pairs[:, 1], x, y, distance, angle, c.peak[sel],
+                      c.arrival[sel], c.dissipated[sel], result.alpha_max[sel],
+                      c.reached()[sel], impact, 2.0 * float(np.mean(atoms["radius"])))
+
+
+def angle_gap(angle: FloatArray, centre: float) -> FloatArray:
+    """|angle - centre| in degrees, the short way round the circle."""
+    return np.abs((np.asarray(angle) - centre + 180.0) % 360.0 - 180.0)
+
+
+def by_direction(cmap: ContactMap, centres: Sequence[float] = DIRECTIONS,
+                 half_width: float = HALF_WIDTH) -> dict[float, ContactMap]:
+    """The reached contacts within ``half_width`` degrees of each centre, by centre.
+
+    A contact may fall into two bins if they overlap. The contact at the impact itself (distance
+    below a tenth of a radius) belongs to every bin.
+    """
+    if not 0 < half_width <= 180:
+        raise ValueError(f"half_width must be in (0, 180] degrees, got {half_width}")
+    near = cmap.distance < 1e-3 * np.max(cmap.distance, initial=0.0)
+    return {float(c): cmap.select(cmap.reached & ((angle_gap(cmap.angle, c) <= half_width)
+                                                  | near))
+            for c in centres}
+
+
+@dataclass(frozen=True)
+class FrontSpeed:
+    """The wave front along one direction.
+
+    Attributes
+    ----------
+    direction : float
+        Centre of the angle bin (degrees).
+    speed : float
+        Slope of distance against arrival time over the whole bin, least squares (m/s); NaN
+        with fewer than 3 contacts.
+    intercept : float
+        Distance at time zero of that fit (m).
+    contacts : int
+        Contacts in the fit.
+    band_distance, band_speed : ndarray
+        The same slope in consecutive bands of distance (their middles, m; m/s): how the speed
+        changes along the way.
+    reach : float
+        Farthest contact the wave reached in the bin (m).
+    """
+
+    direction: float
+    speed: float
+    intercept: float
+    contacts: int
+    band_distance: FloatArray
+    band_speed: FloatArray
+    reach: float
+
+
+def _slope(t: FloatArray, r: FloatArray) -> tuple[float, float]:
+    """Least-squares r = a + v t; (v, a), NaN with fewer than 3 points or no spread in t."""
+    if t.size < 3 or np.ptp(t) <= 0:
+        return float("nan"), float("nan")
+    v, a = np.polyfit(t, r, 1)
+    return float(v), float(a)
+
+
+def front_speed(cmap: ContactMap, direction: float, band: float, start: float = 0.0,
+                ) -> FrontSpeed:
+    """Fit distance against arrival time of the contacts of one bin (:func:`by_direction`).
+
+    Parameters
+    ----------
+    cmap : ContactMap
+        The bin's contacts.
+    direction : float
+        Its centre (degrees), for the record.
+    band : float
+        Width of the distance bands of the local speeds (m).
+    start : float
+        Contacts nearer than this are left out (m): near the impact the front is still being
+        formed by the pulse.
+    """
+    ok = np.isfinite(cmap.arrival) & (cmap.distance >= start)
+    t, r = cmap.arrival[ok], cmap.distance[ok]
+    speed, intercept = _slope(t, r)
+    mids, speeds = [], []
+    if r.size:
+        edges = np.arange(start, r.max() + band, band)
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+            inside = (r >= lo) & (r < hi)
+            v, _ = _slope(t[inside], r[inside])
+            if np.isfinite(v):
+                mids.append(0.5 * (lo + hi))
+                speeds.append(v)
+    return FrontSpeed(float(direction), speed, intercept, int(r.size), np.array(mids),
+                      np.array(speeds), float(r.max()) if r.size else float("nan"))
+
+
+def front_speeds(cmap: ContactMap, centres: Sequence[float] = DIRECTIONS,
+                 half_width: float = HALF_WIDTH, band: float | None = None,
+                 start: float | None = None) -> list[FrontSpeed]:
+    """:func:`front_speed` of each angle bin.
+
+    ``band`` defaults to 4 bead diameters and ``start`` to 2 (the first two contacts along a
+    lattice line, where the pulse is still forming the front).
+    """
+    d = cmap.diameter
+    band = 4.0 * d if band is None else band
+    start = 2.0 * d if start is None else start
+    return [front_speed(sub, c, band, start)
+            for c, sub in by_direction(cmap, centres, half_width).items()]
+
+
+@dataclass(frozen=True)
+class EnergyBalance:
+    """The energy budget of a run, from its thermo (J against s).
+
+    ``closure`` is the largest |kinetic + potential + dissipated - work| over the run, divided
+    by the final work.
+    """
+
+    time: FloatArray
+    kinetic: FloatArray
+    potential: FloatArray
+    dissipated: FloatArray
+    work: FloatArray
+    balance: FloatArray
+    closure: float
+
+
+def energy_balance(result: PackingResult) -> EnergyBalance:
+    """The energy budget of ``result``."""
+    th = {k: np.asarray(v, dtype=float) for k, v in result.thermo.items()}
+    return EnergyBalance(th["Time"], th["c_ke"], th["PotEng"], th["v_dissipated"],
+                         th["v_work"], th["v_balance"], result.energy_closure())
+
+
+def summary(result: PackingResult, centres: Sequence[float] = DIRECTIONS,
+            half_width: float = HALF_WIDTH) -> dict[str, object]:
+    """Front speeds by direction, dissipation and energy closure, as plain data."""
+    cmap = contact_map(result)
+    fronts = front_speeds(cmap, centres, half_width)
+    e = energy_balance(result)
+    return {
+        "impact": {"x": cmap.impact.x, "y": cmap.impact.y, "bead": cmap.impact.bead,
+                   "line": cmap.impact.line},
+        "contacts_reached": int(cmap.reached.sum()),
+        "front_speed_m_per_s": {f"{f.direction:g}": f.speed for f in fronts},
+        "front_contacts": {f"{f.direction:g}": f.contacts for f in fronts},
+        "dissipated_J": float(cmap.dissipated[np.isfinite(cmap.dissipated)].sum()),
+        "largest_peak_force_N": float(cmap.peak.max()) if len(cmap) else 0.0,
+        "energy_closure": e.closure,
+    }
