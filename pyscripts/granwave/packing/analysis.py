@@ -97,6 +97,8 @@ class ContactMap:
         Atom IDs of each contact.
     x, y : ndarray
         Midpoint of the two beads' initial centres (m).
+    x1, y1, x2, y2 : ndarray
+        The two beads' initial centres (m), e.g. to draw the contact as a segment.
     distance, angle : ndarray
         From the impact (m; degrees from +x).
     peak, arrival, dissipated, alpha_max : ndarray
@@ -115,6 +117,10 @@ class ContactMap:
     id2: NDArray[np.int64]
     x: FloatArray
     y: FloatArray
+    x1: FloatArray
+    y1: FloatArray
+    x2: FloatArray
+    y2: FloatArray
     distance: FloatArray
     angle: FloatArray
     peak: FloatArray
@@ -151,13 +157,14 @@ def contact_map(result: PackingResult) -> ContactMap:
     rows = order[where]
     known = np.all(ids[rows] == pairs, axis=1)
     rows, pairs = rows[known], pairs[known]
-    x = 0.5 * (atoms["x"][rows[:, 0]] + atoms["x"][rows[:, 1]])
-    y = 0.5 * (atoms["y"][rows[:, 0]] + atoms["y"][rows[:, 1]])
+    x1, x2 = atoms["x"][rows[:, 0]], atoms["x"][rows[:, 1]]
+    y1, y2 = atoms["y"][rows[:, 0]], atoms["y"][rows[:, 1]]
+    x, y = 0.5 * (x1 + x2), 0.5 * (y1 + y2)
     impact = impact_of(result.scene, atoms)
     distance, angle = impact.distance_angle(x, y)
     sel = np.nonzero(keep)[0][known]
-    return ContactMap(pairs[:, 0], pairs[:, 1], x, y, distance, angle, c.peak[sel],
-                      c.arrival[sel], c.dissipated[sel], result.alpha_max[sel],
+    return ContactMap(pairs[:, 0], pairs[:, 1], x, y, x1, y1, x2, y2, distance, angle,
+                      c.peak[sel], c.arrival[sel], c.dissipated[sel], result.alpha_max[sel],
                       c.reached()[sel], impact, 2.0 * float(np.mean(atoms["radius"])))
 
 
@@ -190,8 +197,9 @@ class FrontSpeed:
     direction : float
         Centre of the angle bin (degrees).
     speed : float
-        Slope of distance against arrival time over the whole bin, least squares (m/s); NaN
-        with fewer than 3 contacts.
+        Slope of distance against arrival time over the whole bin (m/s): the Theil-Sen
+        estimate (the median of the slopes between pairs of contacts), which a few contacts
+        reached late by a trailing wave do not pull; NaN with fewer than 3 contacts.
     intercept : float
         Distance at time zero of that fit (m).
     contacts : int
@@ -200,7 +208,7 @@ class FrontSpeed:
         The same slope in consecutive bands of distance (their middles, m; m/s): how the speed
         changes along the way.
     reach : float
-        Farthest contact the wave reached in the bin (m).
+        Farthest contact in the fit (m).
     """
 
     direction: float
@@ -212,16 +220,26 @@ class FrontSpeed:
     reach: float
 
 
+# the most contacts one Theil-Sen fit takes (it holds all n^2/2 pairwise slopes); more are
+# thinned evenly in distance
+MAX_FIT_POINTS = 2000
+
+
 def _slope(t: FloatArray, r: FloatArray) -> tuple[float, float]:
-    """Least-squares r = a + v t; (v, a), NaN with fewer than 3 points or no spread in t."""
+    """Theil-Sen r = a + v t; (v, a), NaN with fewer than 3 points or no spread in t."""
+    from scipy.stats import theilslopes  # noqa: PLC0415
+
     if t.size < 3 or np.ptp(t) <= 0:
         return float("nan"), float("nan")
-    v, a = np.polyfit(t, r, 1)
-    return float(v), float(a)
+    if t.size > MAX_FIT_POINTS:
+        keep = np.argsort(r)[np.linspace(0, t.size - 1, MAX_FIT_POINTS).astype(int)]
+        t, r = t[keep], r[keep]
+    fit = theilslopes(r, t)
+    return float(fit[0]), float(fit[1])
 
 
 def front_speed(cmap: ContactMap, direction: float, band: float, start: float = 0.0,
-                ) -> FrontSpeed:
+                until: float = np.inf) -> FrontSpeed:
     """Fit distance against arrival time of the contacts of one bin (:func:`by_direction`).
 
     Parameters
@@ -235,8 +253,11 @@ def front_speed(cmap: ContactMap, direction: float, band: float, start: float = 
     start : float
         Contacts nearer than this are left out (m): near the impact the front is still being
         formed by the pulse.
+    until : float
+        Contacts reached later than this are left out (s): at the end of a run a contact's
+        force may still be rising, so that its peak, and 1 % of it, are not yet known.
     """
-    ok = np.isfinite(cmap.arrival) & (cmap.distance >= start)
+    ok = np.isfinite(cmap.arrival) & (cmap.distance >= start) & (cmap.arrival <= until)
     t, r = cmap.arrival[ok], cmap.distance[ok]
     speed, intercept = _slope(t, r)
     mids, speeds = [], []
@@ -252,18 +273,24 @@ def front_speed(cmap: ContactMap, direction: float, band: float, start: float = 
                       np.array(speeds), float(r.max()) if r.size else float("nan"))
 
 
-def front_speeds(cmap: ContactMap, centres: Sequence[float] = DIRECTIONS,
+# the end of a run whose arrivals front_speeds leaves out (a fraction of the run)
+LATE = 0.1
+
+
+def front_speeds(cmap: ContactMap, t_end: float, centres: Sequence[float] = DIRECTIONS,
                  half_width: float = HALF_WIDTH, band: float | None = None,
                  start: float | None = None) -> list[FrontSpeed]:
-    """:func:`front_speed` of each angle bin.
+    """:func:`front_speed` of each angle bin, for a run that ended at ``t_end`` (s).
 
     ``band`` defaults to 4 bead diameters and ``start`` to 2 (the first two contacts along a
-    lattice line, where the pulse is still forming the front).
+    lattice line, where the pulse is still forming the front); arrivals in the last
+    :data:`LATE` of the run are left out.
     """
     d = cmap.diameter
     band = 4.0 * d if band is None else band
     start = 2.0 * d if start is None else start
-    return [front_speed(sub, c, band, start)
+    until = (1.0 - LATE) * t_end
+    return [front_speed(sub, c, band, start, until)
             for c, sub in by_direction(cmap, centres, half_width).items()]
 
 
@@ -295,7 +322,7 @@ def summary(result: PackingResult, centres: Sequence[float] = DIRECTIONS,
             half_width: float = HALF_WIDTH) -> dict[str, object]:
     """Front speeds by direction, dissipation and energy closure, as plain data."""
     cmap = contact_map(result)
-    fronts = front_speeds(cmap, centres, half_width)
+    fronts = front_speeds(cmap, result.scene.t_end, centres, half_width)
     e = energy_balance(result)
     return {
         "impact": {"x": cmap.impact.x, "y": cmap.impact.y, "bead": cmap.impact.bead,
