@@ -193,7 +193,10 @@ def _add_packing_parser(sub: Any) -> None:
         "packing", formatter_class=_Formatter, help="run a 2-D packing hit by a pulse or a striker",
         description="Run a planar packing of spheres (hex or square lattice, or a disordered "
                     "packing) hit by a half-sine force on one bead or on row 0, or by a striker "
-                    "bead, and write DIR/packing.data, atoms.csv, contacts.csv and summary.json."
+                    "bead, and write DIR/packing.data, atoms.csv, contacts.csv, summary.json "
+                    "and the figures (contact network, dissipation map, peak force and front "
+                    "by direction, energy balance; with --atoms-every > 0 also wave snapshots "
+                    "and an animated GIF)."
                     " Under 'mpiexec -n N granwave packing ...' one LAMMPS runs across the "
                     "ranks and rank 0 writes the files.")
     p.add_argument("--lattice", choices=("hex", "square", "random"), required=True,
@@ -227,7 +230,8 @@ def _add_packing_parser(sub: Any) -> None:
     p.add_argument("--sample-every", type=_positive_int, default=20,
                    help="steps between per-contact samples")
     p.add_argument("--atoms-every", type=int, default=0,
-                   help="steps between per-atom dumps (OVITO, MDAnalysis); 0: none")
+                   help="steps between per-atom dumps (OVITO, MDAnalysis) and the wave "
+                        "snapshots and GIF drawn from them; 0: none")
     p.add_argument("--out", type=Path, required=True, help="output directory")
 
 
@@ -279,6 +283,11 @@ def _packing(args: argparse.Namespace) -> int:
           f"{s['work']:.4g} J, dissipated {s['dissipated']:.4g} J, energy closure "
           f"{s['energy_closure']:.2e}")
     print(f"  wrote {args.out}/packing.data, atoms.csv, contacts.csv, summary.json")
+    from granwave.figures.packing import write_figures  # noqa: PLC0415
+
+    dump = args.out / "lammps" / "atoms.dump" if scene.atoms_every > 0 else None
+    figures = write_figures(result, args.out, dump)
+    print(f"  wrote the figures: {', '.join(f.name for f in figures)}")
     return 0
 
 
