@@ -11,7 +11,8 @@ $(VENV)/.installed: $(SOURCES)
 	$(PY) -m pip install --quiet ".[test]"
 	touch $@
 
-## demo: set up, run the elastic and elasto-plastic chain and write figures to out/demo
+## demo: set up, run the elastic and elasto-plastic chain and a small hexagonal packing hit on
+## one bead, and write their figures to out/demo (the packing's under out/demo/packing)
 demo: $(VENV)/.installed
 	$(VENV)/bin/granwave demo --out out/demo
 

@@ -1,7 +1,10 @@
-"""The chain demo: an elastic and an elasto-plastic brass chain hit by the same pulse.
+"""The demo: an elastic and an elasto-plastic brass chain hit by the same pulse, and a small
+hexagonal packing hit on one bead.
 
 Runs ``inputs/chain.in`` twice in-process (``hertz`` and ``pag``), then writes figures in the
-manner of the paper's Figs. 2 and 11-13 and a ``summary.json``::
+manner of the paper's Figs. 2 and 11-13 and a ``summary.json``; then runs ``inputs/packing.in``
+on a hexagonal packing (pag) hit on the middle bead of row 0 and writes its files and figures
+under ``OUT/packing`` (``granwave packing`` with ``--atoms-every``)::
 
     granwave demo --out out/demo
 """
@@ -18,6 +21,7 @@ from granwave.chain.run import run_with_progress
 from granwave.chain.scene import ChainScene
 from granwave.figures import chain as figures
 from granwave.figures.law import law_curves
+from granwave.packing import PackingScene, run_packing
 
 
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
@@ -31,11 +35,23 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     ap.add_argument("--dt", type=float, default=5e-9, help="time step in s (default 5e-9)")
     ap.add_argument("--t-end", type=float, default=800e-6, help="simulated time in s")
     ap.add_argument("--sample-every", type=int, default=50, help="steps between force samples")
+    ap.add_argument("--packing-across", type=int, default=21,
+                    help="packing: beads per row of the hexagonal packing (default 21)")
+    ap.add_argument("--packing-rows", type=int, default=21,
+                    help="packing: rows (default 21)")
+    ap.add_argument("--packing-t-end", type=float, default=120e-6,
+                    help="packing: simulated time in s (default 1.2e-4)")
     args = ap.parse_args(argv)
     try:
         base = ChainScene(n_beads=args.beads, P=args.P, T=args.T, dt=args.dt, t_end=args.t_end,
                           sample_every=args.sample_every,
                           thermo_every=max(1, round(args.t_end / args.dt / 200)))
+        steps = round(args.packing_t_end / args.dt)
+        packing = PackingScene(lattice="hex", across=args.packing_across,
+                               rows=args.packing_rows, load="bead", P=args.P, T=args.T,
+                               dt=args.dt, t_end=args.packing_t_end, sample_every=20,
+                               atoms_every=max(1, steps // 60),
+                               thermo_every=max(1, steps // 200))
     except ValueError as exc:
         ap.error(str(exc))
 
@@ -65,6 +81,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
         "lammps_version": pag.lammps_version,
         "figures": [str(f) for f in written],
     }
+    summary["packing"] = _packing(packing, args.out / "packing")
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"granwave demo: work {summary['work_J']:.4f} J, dissipated "
           f"{summary['dissipated_J']:.4f} J, energy closure error "
@@ -72,6 +89,25 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     for f in written:
         print(f"  wrote {f}")
     return 0
+
+
+def _packing(scene: PackingScene, out: Path) -> dict[str, object]:
+    """Run the packing of the demo, write its files and figures, and summarise it."""
+    from granwave.figures.packing import write_figures  # noqa: PLC0415
+    from granwave.packing.analysis import summary  # noqa: PLC0415
+
+    start = time.perf_counter()
+    result = run_packing(scene, out)
+    assert result is not None
+    written = write_figures(result, out, out / "lammps" / "atoms.dump")
+    s = summary(result)
+    print(f"  packing ({scene.grains} grains, hex): {time.perf_counter() - start:.1f} s; "
+          f"energy closure {s['energy_closure']:.2e}; front speed by direction (m/s): "
+          + ", ".join(f"{k} deg {v:.0f}" for k, v in s["front_speed_m_per_s"].items()
+                      if float(k) <= 90), flush=True)
+    for f in written:
+        print(f"  wrote {f}")
+    return {**s, "figures": [str(f) for f in written]}
 
 
 if __name__ == "__main__":
