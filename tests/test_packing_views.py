@@ -388,3 +388,21 @@ def test_history_only_where_contacts_yield(tmp_path: Path) -> None:
             warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         run_input(input_path("packing.in"), hard, scene.steps, tmp_path / "log2.lammps")
+
+
+def test_granwave_packing_writes_figures_into_dir(tmp_path: Path) -> None:
+    """The fixed interface: ``granwave packing`` writes the figures beside its files; wave
+    snapshots only with per-atom dumps (--atoms-every > 0)."""
+    import subprocess  # noqa: PLC0415
+
+    from tests.conftest import BIN  # noqa: PLC0415
+
+    run = subprocess.run([str(BIN / "granwave"), "packing", "--lattice", "hex", "--across", "7",
+                          "--rows", "5", "--load", "bead", "--t-end", "10e-6", "--out",
+                          str(tmp_path)], capture_output=True, text=True, timeout=120,
+                         check=False)
+    assert run.returncode == 0, run.stderr
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"packing.data", "atoms.csv", "contacts.csv", "summary.json", "contact_network.png",
+            "dissipation_map.png", "peak_force.png", "front.png", "energy.png"} <= names
+    assert "snapshots.png" not in names and "wave.gif" not in names
