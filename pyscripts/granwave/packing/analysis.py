@@ -177,8 +177,8 @@ def by_direction(cmap: ContactMap, centres: Sequence[float] = DIRECTIONS,
                  half_width: float = HALF_WIDTH) -> dict[float, ContactMap]:
     """The reached contacts within ``half_width`` degrees of each centre, by centre.
 
-    A contact may fall into two bins if they overlap. The contact at the impact itself (distance
-    below a tenth of a radius) belongs to every bin.
+    A contact may fall into two bins if they overlap. A contact at the impact itself (nearer
+    than 1e-3 of the farthest contact; its angle means nothing) belongs to every bin.
     """
     if not 0 < half_width <= 180:
         raise ValueError(f"half_width must be in (0, 180] degrees, got {half_width}")
