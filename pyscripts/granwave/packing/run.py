@@ -8,9 +8,11 @@ return None.
 
 from __future__ import annotations
 
+import json
 import shutil
 import time
 from collections.abc import Callable
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +24,7 @@ from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
 from granwave.core.streaming import LargestOverlap, analyse_contacts
+from granwave.packing.prepare import Preparation, prepare
 from granwave.packing.results import PackingResult
 from granwave.packing.scene import PackingScene
 
@@ -37,7 +40,9 @@ def run_packing(
 
     ``out`` receives ``packing.data`` (the packing before the load), ``atoms.csv``,
     ``contacts.csv`` and ``summary.json`` (see :meth:`PackingResult.write`); LAMMPS' own log
-    and dumps go to ``out/lammps``.
+    and dumps go to ``out/lammps``. A random scene without a stored packing is first prepared
+    (:func:`granwave.packing.prepare.prepare`, on rank 0; its data file is
+    ``out/lammps/prepared.data``, its report ``out/preparation.json``).
 
     Parameters
     ----------
@@ -57,9 +62,6 @@ def run_packing(
     PackingResult or None
         The result on rank 0 (or in a serial run); None on the other ranks.
     """
-    if scene.lattice == "random" and scene.packing is None:
-        raise ValueError("random packings are not prepared yet: give a stored packing "
-                         "(packing=FILE)")
     rank = 0 if comm is None else comm.Get_rank()
     ranks = 1 if comm is None else comm.Get_size()
     out = Path(out)
@@ -68,16 +70,33 @@ def run_packing(
         work.mkdir(parents=True, exist_ok=True)
     if comm is not None:
         comm.Barrier()
+    packing, preparation = None, None
+    if scene.lattice == "random" and scene.packing is None:
+        # prepared on rank 0 alone: the packing does not depend on the number of ranks
+        packing = str(work / "prepared.data")
+        preparation = prepare(scene, packing, comm=comm)
+        if comm is not None:
+            comm.Barrier()
     start = time.perf_counter()
-    version = run_input(input_path("packing.in"), scene.variables(str(work)), scene.steps,
-                        work / "log.lammps", progress if rank == 0 else None, chunks, comm)
+    version = run_input(input_path("packing.in"), scene.variables(str(work), packing),
+                        scene.steps, work / "log.lammps", progress if rank == 0 else None,
+                        chunks, comm)
     wall = time.perf_counter() - start
     if rank != 0:
         return None
     shutil.copyfile(work / "packing.data", out / "packing.data")
     result = collect(scene, work, version, ranks, wall)
     result.write(out)
+    if preparation is not None:
+        write_preparation(preparation, out / "preparation.json")
     return result
+
+
+def write_preparation(preparation: Preparation, path: Path) -> None:
+    """The preparation's report as JSON (its numbers; the data file is packing.data)."""
+    report = asdict(preparation)
+    report["path"] = preparation.path.name
+    path.write_text(json.dumps(report, indent=1))
 
 
 def collect(scene: PackingScene, work: Path, version: int, ranks: int = 1,

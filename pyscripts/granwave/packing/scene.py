@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
@@ -12,6 +11,7 @@ import numpy as np
 from granwave.core.law import MODELS, PAG_FORMS, ContactLaw
 from granwave.core.material import Material
 from granwave.core.timestep import ImpactLoad, suggest_timestep
+from granwave.packing.stored import check_packing_file, load_variables, read_packing
 
 LATTICES = ("hex", "square", "random")
 LOADS = ("row", "bead", "striker")
@@ -32,13 +32,14 @@ class PackingScene:
         Just-touching lattices with rows along x (row 0 at the smallest y), or a disordered,
         polydisperse packing prepared inside LAMMPS from ``seed``.
     across, rows : int
-        Beads per row and rows (for ``random``: the grains are ``across * rows``).
+        Beads per row and rows (for ``random``: ``across * rows`` grains in a box ``across``
+        mean diameters wide, :mod:`granwave.packing.prepare`).
     periodic_across : bool
         Periodic along x (a lattice then needs ``across >= 3``).
     polydispersity : float
         ``random`` only: radii uniform in ``radius (1 +- polydispersity)``, in [0, 1).
     seed : int
-        ``random`` only: the seed of the preparation (same seed, same packing).
+        ``random`` only: the seed of the preparation (same seed, same packing), >= 1.
     packing : str, optional
         A stored packing (a LAMMPS data file, e.g. the ``packing.data`` of an earlier run) to
         reuse instead of building one; ``lattice`` then only names what it holds.
@@ -115,8 +116,16 @@ class PackingScene:
                              f"the {self.lattice} lattice has equal beads")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 1:
             raise ValueError(f"seed must be an integer >= 1, got {self.seed!r}")
+        if self.lattice == "random":
+            self._check_random()
         if self.packing is not None:
-            _check_packing_file(self.packing)
+            check_packing_file(self.packing)
+            if self.lattice == "random":
+                held = read_packing(self.packing).grains
+                if held != self.across * self.rows:
+                    raise ValueError(
+                        f"{self.packing!r} holds {held} grains, but across * rows = "
+                        f"{self.across} * {self.rows} = {self.across * self.rows}")
         if self.load not in LOADS:
             raise ValueError(f"unknown load {self.load!r}: expected one of {LOADS}")
         if self.load == "striker":
@@ -157,6 +166,18 @@ class PackingScene:
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
 
+    def _check_random(self) -> None:
+        """What a random packing needs beyond the common checks."""
+        if self.across * self.rows < 2:
+            raise ValueError(f"a random packing needs across * rows >= 2 grains, got "
+                             f"{self.across} * {self.rows}")
+        if self.periodic_across and self.across <= 2.0 * (1.0 + self.polydispersity):
+            raise ValueError(
+                f"a periodic random packing is across = {self.across} mean diameters wide, "
+                f"which must exceed two of the largest diameters, 2 (1 + polydispersity) = "
+                f"{2.0 * (1.0 + self.polydispersity):g}: contacts are keyed by atom ID, so a "
+                "bead must not touch two images of one neighbour")
+
     def _resolve_timestep(self) -> None:
         """Fill in dt: 5 ns, or the step suggested for ``target_error`` (a given dt must be it)."""
         if self.target_error is None:
@@ -196,10 +217,13 @@ class PackingScene:
     def variables(self, out: str, packing: str | None = None) -> dict[str, str]:
         """The ``-var`` settings of ``inputs/packing.in`` for this scene, writing into ``out``.
 
-        ``packing`` is the data file to read (the scene's own, or a prepared random packing).
+        ``packing`` is the data file to read (the scene's own, or a prepared random packing);
+        for a data file the load settings (rmax, ylow, load_id, ystrike) come from its beads
+        (:func:`granwave.packing.stored.load_variables`).
         """
         m = self.material
         data = packing or self.packing
+        loading = load_variables(read_packing(data), self.load) if data else {}
         values: dict[str, Any] = {
             "lattice": "data" if data else self.lattice, "nx": self.across, "ny": self.rows,
             "periodic": int(self.periodic_across), "packing": data or "none",
@@ -211,7 +235,8 @@ class PackingScene:
             "dt": self.dt, "t_end": self.t_end, "thermo_every": self.thermo_every,
             "dump_every": self.sample_every, "atoms_every": self.atoms_every, "out": out,
         }
-        return {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+        strings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+        return {**strings, **loading}
 
     @property
     def grains(self) -> int:
@@ -235,13 +260,3 @@ class PackingScene:
         """A copy with some parameters changed (validated again)."""
         return replace(self, **changes)
 
-
-def _check_packing_file(path: str) -> None:
-    """A stored packing must exist and be a LAMMPS data file of spheres."""
-    if not os.path.isfile(path):
-        raise ValueError(f"no packing file {path!r}")
-    with open(path, errors="replace") as fh:
-        head = fh.read(4096)
-    if " atoms" not in head or "xlo xhi" not in head:
-        raise ValueError(f"{path!r} is not a LAMMPS data file (no atom count or box bounds in "
-                         "its header)")

@@ -1,0 +1,217 @@
+"""Disordered packings prepared inside LAMMPS (``inputs/packing_prepare.in``) from a seed.
+
+The procedure (docs/packing.md, "Disordered packings"): insert ``across * rows`` spheres at
+random centres in a box ``across`` mean diameters wide, with radii uniform in
+``R (1 +- polydispersity)``; compress quasi-statically (affine strain steps along y, each
+followed by an energy minimisation of the elastic hertz contacts of ``gran/ep``) until the
+packing is jammed under a small confining pressure (largest overlap at rest between
+``JAMMED`` and ``OVERLAP_MAX`` times alpha_y); remove the walls and minimise again, so that the
+beads relax to contact (largest overlap below ``REST`` alpha_y); store velocities 0.
+
+It always runs on one rank (rank 0 of a communicator), so a seed gives the same packing
+whatever the number of ranks of the impact run.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from granwave.core.plugin import input_path
+from granwave.core.runtime import new_lammps
+
+if TYPE_CHECKING:
+    from granwave.packing.scene import PackingScene
+
+# insertion: area fraction of the exclusion discs (radius rmax, centres >= 2 rmax apart) in the
+# initial box; random sequential addition saturates at 0.547, so 0.35 inserts in few tries
+INSERT_FRACTION = 0.35
+# first strain step of the compression (halved at each overshoot); 1 % keeps an overshooting
+# step's overlaps below the pair style's warn_overlap (0.2 R*)
+FIRST_STRAIN = 0.01
+# overlaps, in units of alpha_y of the smallest pair (the smallest alpha_y of the packing):
+JAMMED = 0.02       # compression stops once the largest overlap at rest reaches this ...
+OVERLAP_MAX = 0.5   # ... and stays below this (else the step is undone and halved): below yield
+REST = 0.01         # after release, every overlap below this
+# minimisation: stop when no force component exceeds the Hertz force at 1e-3 alpha_y
+FTOL_OVERLAP = 1e-3
+MIN_STEPS = 20000
+MAX_SQUEEZES = 400
+# FIRE's first step: 0.1 / omega for the smallest pair at an overlap of 0.05 R* (far beyond what
+# the compression reaches), FIRE grows it tenfold at most
+DT_OVERLAP = 0.05
+
+# the pair style warns about too few time steps per contact period: meaningless in an energy
+# minimisation, where the step is FIRE's own
+_FIRE_WARNING = re.compile(r"oscillates with omega dt")
+
+
+@dataclass(frozen=True)
+class Preparation:
+    """How a packing was prepared (from the input's report line).
+
+    Attributes
+    ----------
+    path : Path
+        The data file written.
+    strain_steps : int
+        Compression steps until jammed.
+    height_jammed : float
+        Box height when jammed (m).
+    overlap_jammed : float
+        Largest overlap when jammed, at rest (m).
+    overlap_rest : float
+        Largest overlap of the stored packing (m).
+    alpha_y : float
+        alpha_y of the smallest pair, the unit of the overlap thresholds (m).
+    wall_time : float
+        Wall time of the preparation (s).
+    """
+
+    path: Path
+    strain_steps: int
+    height_jammed: float
+    overlap_jammed: float
+    overlap_rest: float
+    alpha_y: float
+    wall_time: float
+
+
+def radii_range(scene: PackingScene) -> tuple[float, float]:
+    """Smallest and largest radius a random packing of the scene can hold (m)."""
+    return scene.radius * (1.0 - scene.polydispersity), scene.radius * (1.0 + scene.polydispersity)
+
+
+def box_width(scene: PackingScene) -> float:
+    """Width of a random packing: ``across`` mean diameters (m)."""
+    return scene.across * 2.0 * scene.radius
+
+
+def smallest_alpha_y(scene: PackingScene) -> float:
+    """alpha_y of two of the smallest beads (the material's yield, whatever the impact model)."""
+    rmin, _ = radii_range(scene)
+    return scene.material.law("pag", scene.pag_form).alpha_y(rmin / 2.0)
+
+
+def variables(scene: PackingScene, out: str | Path, seed: int | None = None) -> dict[str, str]:
+    """The ``-var`` settings of ``inputs/packing_prepare.in`` for the scene's random packing."""
+    m = scene.material
+    rmin, rmax = radii_range(scene)
+    n = scene.across * scene.rows
+    width = box_width(scene)
+    height = n * math.pi * rmax**2 / (INSERT_FRACTION * width) + 2.0 * rmax
+    rstar, mstar = rmin / 2.0, float(m.bead_mass(rmin)) / 2.0
+    alpha_y = smallest_alpha_y(scene)
+
+    def stiffness(alpha: float) -> float:      # dF/dalpha of Hertz, smallest pair
+        return 2.0 * m.estar * math.sqrt(rstar * alpha)
+
+    def force(alpha: float) -> float:
+        return 4.0 / 3.0 * m.estar * math.sqrt(rstar) * alpha**1.5
+
+    values: dict[str, Any] = {
+        "n": n, "R": scene.radius, "poly": scene.polydispersity,
+        "seed": scene.seed if seed is None else seed, "periodic": int(scene.periodic_across),
+        "width": width, "height": height, "rho": m.rho, "E": m.E, "nu": m.nu,
+        "dt": 0.1 / math.sqrt(stiffness(DT_OVERLAP * rstar) / mstar),
+        # walls as stiff as a contact at OVERLAP_MAX alpha_y (force 2 k_wall d)
+        "k_wall": stiffness(OVERLAP_MAX * alpha_y) / 2.0,
+        "strain": FIRST_STRAIN, "max_squeezes": MAX_SQUEEZES,
+        "overlap_jammed": JAMMED * alpha_y, "overlap_max": OVERLAP_MAX * alpha_y,
+        "overlap_rest": REST * alpha_y, "ftol": force(FTOL_OVERLAP * alpha_y),
+        "min_steps": MIN_STEPS, "thermo_every": 1000, "out": str(out),
+    }
+    return {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+
+
+_REPORT = re.compile(
+    r"granwave packing_prepare\.in: jammed after (\d+) strain steps at height (\S+) m, largest "
+    r"overlap (\S+) m; released: largest overlap (\S+) m")
+
+
+def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None,
+            comm: Any = None) -> Preparation | None:
+    """Prepare the scene's random packing and write it to ``path`` (a LAMMPS data file).
+
+    Parameters
+    ----------
+    scene : PackingScene
+        A scene with ``lattice="random"`` (its across, rows, polydispersity, seed, radius,
+        material, periodic_across).
+    path : str or Path
+        The data file to write.
+    log : str or Path, optional
+        LAMMPS log (default: ``path`` with suffix ``.log``).
+    comm : mpi4py communicator, optional
+        Every rank calls this; rank 0 prepares alone (``COMM_SELF``), the others wait.
+
+    Returns
+    -------
+    Preparation or None
+        The report on rank 0, None on the other ranks.
+
+    Raises
+    ------
+    RuntimeError
+        If a stage of the preparation fails (its message from the input), on every rank.
+    """
+    if scene.lattice != "random":
+        raise ValueError(f"only random packings are prepared, got lattice {scene.lattice!r}")
+    path = Path(path)
+    log = path.with_suffix(".log") if log is None else Path(log)
+    rank = 0 if comm is None else comm.Get_rank()
+    report: Preparation | None = None
+    error = ""
+    if rank == 0:
+        try:
+            report = _prepare_here(scene, path, log, comm)
+        except RuntimeError as exc:
+            error = str(exc)
+    if comm is not None:
+        error = comm.bcast(error, root=0)
+    if error:
+        raise RuntimeError(error)
+    return report
+
+
+def _prepare_here(scene: PackingScene, path: Path, log: Path, comm: Any) -> Preparation:
+    """Run the preparation in this process (one rank)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.unlink(missing_ok=True)
+    args = ["-log", str(log), "-screen", "none", "-nocite"]
+    for key, value in variables(scene, path).items():
+        args += ["-var", key, value]
+    self_comm = None
+    if comm is not None:
+        from mpi4py import MPI  # noqa: PLC0415  (only under mpiexec)
+
+        self_comm = MPI.COMM_SELF
+    start = time.perf_counter()
+    lmp = new_lammps(args, self_comm)
+    try:
+        lmp.file(input_path("packing_prepare.in"))
+    finally:
+        lmp.close()
+    wall = time.perf_counter() - start
+    text = log.read_text()
+    _pass_on_warnings(text)
+    found = _REPORT.search(text)
+    if not path.is_file() or found is None:
+        said = [ln for ln in text.splitlines() if ln.startswith("granwave packing_prepare.in")]
+        raise RuntimeError(said[-1] if said else f"the preparation failed (see {log})")
+    return Preparation(path, int(found[1]), float(found[2]), float(found[3]), float(found[4]),
+                       smallest_alpha_y(scene), wall)
+
+
+def _pass_on_warnings(text: str) -> None:
+    """LAMMPS warnings of the preparation as Python warnings, but FIRE's step warning."""
+    seen: set[str] = set()
+    for line in text.splitlines():
+        if line.startswith("WARNING:") and line not in seen and not _FIRE_WARNING.search(line):
+            seen.add(line)
+            warnings.warn(f"LAMMPS {line}", RuntimeWarning, stacklevel=4)
