@@ -282,3 +282,14 @@ def test_periodic_packing_row_and_striker(tmp_path: Path) -> None:
     assert 0.0 < gaps.min() < 1e-9 * scene.radius
     result = run_packing(striker, tmp_path / "striker")
     assert result is not None and result.energy_closure() < 1e-5
+
+
+def test_failed_preparation_says_why(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A stage that fails (here: two strain steps cannot jam a loose gas) raises with the
+    input's message, and leaves no data file behind to be mistaken for a packing."""
+    import granwave.packing.prepare as prep  # noqa: PLC0415
+
+    monkeypatch.setattr(prep, "MAX_SQUEEZES", 2)
+    with pytest.raises(RuntimeError, match="not jammed after 2 strain steps"):
+        prepare(SCENE, tmp_path / "never.data")
+    assert not (tmp_path / "never.data").exists()

@@ -98,7 +98,7 @@ def smallest_alpha_y(scene: PackingScene) -> float:
     return scene.material.law("pag", scene.pag_form).alpha_y(rmin / 2.0)
 
 
-def variables(scene: PackingScene, out: str | Path, seed: int | None = None) -> dict[str, str]:
+def variables(scene: PackingScene, out: str | Path) -> dict[str, str]:
     """The ``-var`` settings of ``inputs/packing_prepare.in`` for the scene's random packing."""
     m = scene.material
     rmin, rmax = radii_range(scene)
@@ -116,7 +116,7 @@ def variables(scene: PackingScene, out: str | Path, seed: int | None = None) -> 
 
     values: dict[str, Any] = {
         "n": n, "R": scene.radius, "poly": scene.polydispersity,
-        "seed": scene.seed if seed is None else seed, "periodic": int(scene.periodic_across),
+        "seed": scene.seed, "periodic": int(scene.periodic_across),
         "width": width, "height": height, "rho": m.rho, "E": m.E, "nu": m.nu,
         "dt": 0.1 / math.sqrt(stiffness(DT_OVERLAP * rstar) / mstar),
         # walls as stiff as a contact at OVERLAP_MAX alpha_y (force 2 k_wall d)
@@ -170,7 +170,7 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
     if rank == 0:
         try:
             report = _prepare_here(scene, path, log, comm)
-        except RuntimeError as exc:
+        except Exception as exc:  # noqa: BLE001  (LAMMPS raises plain Exceptions; every rank must hear)
             error = str(exc)
     if comm is not None:
         error = comm.bcast(error, root=0)
@@ -193,17 +193,22 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path, comm: Any) -> Prep
         self_comm = MPI.COMM_SELF
     start = time.perf_counter()
     lmp = new_lammps(args, self_comm)
+    failure = ""
     try:
         lmp.file(input_path("packing_prepare.in"))
+    except Exception as exc:  # noqa: BLE001  (LAMMPS errors are plain Exceptions)
+        failure = str(exc).strip()
     finally:
         lmp.close()
     wall = time.perf_counter() - start
     text = log.read_text()
     _pass_on_warnings(text)
     found = _REPORT.search(text)
-    if not path.is_file() or found is None:
+    if failure or not path.is_file() or found is None:
         said = [ln for ln in text.splitlines() if ln.startswith("granwave packing_prepare.in")]
-        raise RuntimeError(said[-1] if said else f"the preparation failed (see {log})")
+        path.unlink(missing_ok=True)
+        raise RuntimeError(said[-1] if said else f"the preparation failed: {failure} "
+                           f"(see {log})")
     return Preparation(path, int(found[1]), float(found[2]), float(found[3]), float(found[4]),
                        smallest_alpha_y(scene), wall)
 
