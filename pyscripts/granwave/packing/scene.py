@@ -166,18 +166,6 @@ class PackingScene:
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
 
-    def _check_random(self) -> None:
-        """What a random packing needs beyond the common checks."""
-        if self.across * self.rows < 2:
-            raise ValueError(f"a random packing needs across * rows >= 2 grains, got "
-                             f"{self.across} * {self.rows}")
-        if self.periodic_across and self.across <= 2.0 * (1.0 + self.polydispersity):
-            raise ValueError(
-                f"a periodic random packing is across = {self.across} mean diameters wide, "
-                f"which must exceed two of the largest diameters, 2 (1 + polydispersity) = "
-                f"{2.0 * (1.0 + self.polydispersity):g}: contacts are keyed by atom ID, so a "
-                "bead must not touch two images of one neighbour")
-
     def _resolve_timestep(self) -> None:
         """Fill in dt: 5 ns, or the step suggested for ``target_error`` (a given dt must be it)."""
         if self.target_error is None:
@@ -259,4 +247,16 @@ class PackingScene:
     def with_(self, **changes: Any) -> PackingScene:
         """A copy with some parameters changed (validated again)."""
         return replace(self, **changes)
+
+    def _check_random(self) -> None:
+        """What a random packing needs beyond the common checks."""
+        if self.across * self.rows < 2:
+            raise ValueError(f"a random packing needs across * rows >= 2 grains, got "
+                             f"{self.across} * {self.rows}")
+        if self.periodic_across and self.across <= 2.0 * (1.0 + self.polydispersity):
+            raise ValueError(
+                f"a periodic random packing is across = {self.across} mean diameters wide, "
+                f"which must exceed two of the largest diameters, 2 (1 + polydispersity) = "
+                f"{2.0 * (1.0 + self.polydispersity):g}: contacts are keyed by atom ID, so a "
+                "bead must not touch two images of one neighbour")
 
