@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from granwave.core.law import ContactLaw, check_names
+from granwave.core.law import check_names
 from granwave.core.material import Material
+from granwave.core.scene import SceneData
 from granwave.core.timestep import ImpactLoad, resolve_timestep
 
 PROFILES = ("uniform", "alternating", "tapered")
@@ -23,7 +24,7 @@ _LOAD_RTOL = 1e-9
 
 
 @dataclass(frozen=True)
-class ChainScene:
+class ChainScene(SceneData):
     """A 1-D chain of beads hit on bead 1 by a half-sine force (``inputs/chain.in``).
 
     Give the load either as the amplitude ``P`` or as the impulse ``impulse`` = 2 P T / pi,
@@ -152,10 +153,6 @@ class ChainScene:
             return [self.radius if i % 2 == 0 else r2 for i in range(self.n_beads)]
         return [self.radius * self.taper**i for i in range(self.n_beads)]
 
-    def law(self) -> ContactLaw:
-        """The contact law of the chain's beads."""
-        return self.material.law(self.model, self.pag_form)
-
     def impact_load(self) -> ImpactLoad:
         """What the time-step rule needs: the law, the contacts along the chain, the pulse."""
         r = np.asarray(self.radii(), dtype=float)
@@ -175,10 +172,6 @@ class ChainScene:
         }
         return {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
 
-    def to_dict(self) -> dict[str, Any]:
-        """All parameters, as plain data (for storing with results)."""
-        return asdict(self)
-
     def key_data(self) -> dict[str, Any]:
         """The physical run, as plain data: equal for two scenes that run the same chain.
 
@@ -197,14 +190,3 @@ class ChainScene:
         if self.profile != "tapered":
             data.pop("taper")
         return data
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> ChainScene:
-        """Inverse of :meth:`to_dict`."""
-        data = dict(data)
-        data["material"] = Material(**data.get("material", {}))
-        return cls(**data)
-
-    def with_(self, **changes: Any) -> ChainScene:
-        """A copy with some parameters changed (validated again)."""
-        return replace(self, **changes)

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from granwave.core.law import ContactLaw, check_names
+from granwave.core.law import check_names
 from granwave.core.material import Material
+from granwave.core.scene import SceneData
 from granwave.core.timestep import ImpactLoad, resolve_timestep
 from granwave.packing.stored import check_packing_file, load_variables, read_packing
 
@@ -22,7 +23,7 @@ DEFAULT_T = 10e-6
 
 
 @dataclass(frozen=True)
-class PackingScene:
+class PackingScene(SceneData):
     """Spheres whose centres lie in one plane, hit by a pulse or a striker (``inputs/packing.in``).
 
     Parameters
@@ -170,10 +171,6 @@ class PackingScene:
         assert self.dt is not None
         return round(self.t_end / self.dt)
 
-    def law(self) -> ContactLaw:
-        """The contact law of the packing's beads."""
-        return self.material.law(self.model, self.pag_form)
-
     def impact_load(self) -> ImpactLoad:
         """What the time-step rule needs: the loaded bead against a neighbour, and the pulse."""
         if self.P is None or self.T is None:
@@ -214,21 +211,6 @@ class PackingScene:
         if self.lattice == "hex" and not self.periodic_across:
             return (self.rows + 1) // 2 * self.across + self.rows // 2 * (self.across - 1)
         return self.across * self.rows
-
-    def to_dict(self) -> dict[str, Any]:
-        """All parameters, as plain data."""
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> PackingScene:
-        """Inverse of :meth:`to_dict`."""
-        data = dict(data)
-        data["material"] = Material(**data.get("material", {}))
-        return cls(**data)
-
-    def with_(self, **changes: Any) -> PackingScene:
-        """A copy with some parameters changed (validated again)."""
-        return replace(self, **changes)
 
     def _check_random(self) -> None:
         """What a random packing needs beyond the common checks."""

@@ -1,0 +1,41 @@
+"""What every scene class shares: a plain-data round trip and validated copies."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, replace
+from typing import Any, TypeVar
+
+from granwave.core.law import ContactLaw
+from granwave.core.material import Material
+
+S = TypeVar("S", bound="SceneData")
+
+
+class SceneData:
+    """Mixin for a frozen scene dataclass with ``material``, ``model`` and ``pag_form`` fields.
+
+    Its ``__post_init__`` validates; these methods only move between the scene and plain data.
+    """
+
+    material: Material
+    model: str
+    pag_form: str
+
+    def law(self) -> ContactLaw:
+        """The contact law of the scene's beads."""
+        return self.material.law(self.model, self.pag_form)
+
+    def to_dict(self) -> dict[str, Any]:
+        """All parameters, as plain data (for storing with results)."""
+        return asdict(self)  # type: ignore[call-overload]
+
+    @classmethod
+    def from_dict(cls: type[S], data: dict[str, Any]) -> S:
+        """Inverse of :meth:`to_dict` (validated again)."""
+        data = dict(data)
+        data["material"] = Material(**data.get("material", {}))
+        return cls(**data)
+
+    def with_(self: S, **changes: Any) -> S:
+        """A copy with some parameters changed (validated again)."""
+        return replace(self, **changes)  # type: ignore[type-var]
