@@ -94,6 +94,25 @@ def test_reproduce_quick_writes_laws_report_and_figures(quick: tuple[Path, float
 
 
 @pytest.mark.slow
+def test_reproduce_at_a_target_error(quick: tuple[Path, float],
+                                     tmp_path: Path) -> None:
+    """--target-error runs every chain at the rule's step; the constants stay those of 5 ns."""
+    out, _ = quick
+    run = granwave("reproduce", "--quick", "--target-error", "1e-3", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    fine = json.loads((out / "laws.json").read_text())
+    coarse = json.loads((tmp_path / "laws.json").read_text())
+    # other steps, so other runs: none was reused from the 5 ns sweep
+    assert "5 runs, 5 to do" in run.stdout
+    for key in CONSTANTS:
+        # the issue's bar for a reproduction at 1e-3: every headline constant within 1 % of the
+        # 5 ns one (measured: 0.5 % for d0, the least robust fit; 0.24 % or less for the rest)
+        assert coarse[key]["value"] == pytest.approx(fine[key]["value"], rel=1e-2), key
+    bad = granwave("reproduce", "--quick", "--target-error", "2", "--out", str(tmp_path / "x"))
+    assert bad.returncode == 2 and "target_error must be in (0, 1), got 2" in bad.stderr
+
+
+@pytest.mark.slow
 def test_reproduce_reuses_stored_runs_and_plot_reads_them(quick: tuple[Path, float]) -> None:
     """A second reproduction runs nothing new; ``sweep --list`` and ``plot`` read the runs."""
     out, _ = quick

@@ -167,6 +167,9 @@ def _parser() -> argparse.ArgumentParser:
                                    "small chains in seconds. Runs already stored are reused.")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--quick", action="store_true", help="small version (for tests)")
+    p.add_argument("--target-error", type=_positive_float, default=None,
+                   help="run every chain at the automatic step for this relative peak-force "
+                        "error instead of the paper's 5 ns")
     p.add_argument("--sweep", type=Path, default=None,
                    help="directory where runs are stored and reused (default OUT/sweep)")
     p.add_argument("--workers", type=_positive_int, default=2, help="LAMMPS processes at once")
@@ -382,7 +385,11 @@ def _reproduce(args: argparse.Namespace) -> int:
     from granwave.paper2013.reproduce import reproduce
 
     common.DPI = args.dpi
-    laws = reproduce(args.out, quick=args.quick, sweep_dir=args.sweep, workers=args.workers)
+    try:
+        laws = reproduce(args.out, quick=args.quick, sweep_dir=args.sweep, workers=args.workers,
+                         target_error=args.target_error)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     print("constant                    measured      paper")
     for key in ("a", "b", "C", "transition_contact", "catch_up_contact", "velocity_exponent",
                 "velocity_impulse_exponent", "d0", "d1", "d2"):

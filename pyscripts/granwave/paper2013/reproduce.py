@@ -14,6 +14,7 @@ measures the laws of Sects. 3.3-3.4 with :mod:`granwave.analysis` and writes::
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -33,7 +34,7 @@ from granwave.figures import chain as chain_figures
 from granwave.figures import law as law_figures
 from granwave.figures import paper2013 as figures
 from granwave.paper2013 import laws as an
-from granwave.paper2013.constants import PAPER, PAPER_RUN, table1_scenes
+from granwave.paper2013.constants import PAPER, PAPER_RUN, PAPER_TIMESTEP, table1_scenes
 
 
 @dataclass(frozen=True)
@@ -54,6 +55,10 @@ class Plan:
         Pulses longer than this (s) are left out of the fits: the paper's collapse holds only
         "when the loading time T is short" (Sect. 3.3). Table 1's only longer pulse is
         P = 2 kN with I = 0.127 N s (T = 100 us).
+    target_error : float, optional
+        Run each chain at the step the time-step rule picks for this accuracy instead of the
+        paper's 5 ns; samples and thermo lines stay as far apart in time as at 5 ns
+        (``sample_every`` and ``thermo_every`` count steps of 5 ns).
     """
 
     n_beads: int = 800
@@ -64,6 +69,7 @@ class Plan:
     hertz_t_end: float = 1e-3
     amplitudes: tuple[tuple[float, float], ...] = ()
     max_pulse: float = 20e-6
+    target_error: float | None = None
 
 
 # 16 ms moves the front of the largest impulse ~650 contacts down the chain; contacts are
@@ -80,6 +86,17 @@ QUICK = Plan(n_beads=60, t_end=1.2e-3, sample_every=400, thermo_every=4000, hert
 HIGH_FORCE = 50.0
 
 
+def _at_accuracy(scene: ChainScene, plan: Plan) -> ChainScene:
+    """``scene`` at the plan's target error, sampled as often in time as at 5 ns."""
+    if plan.target_error is None:
+        return scene
+    s = scene.with_(dt=None, target_error=plan.target_error)
+    assert s.dt is not None
+    scale = PAPER_TIMESTEP / s.dt
+    return s.with_(sample_every=max(1, round(plan.sample_every * scale)),
+                   thermo_every=max(1, round(plan.thermo_every * scale)))
+
+
 def plan_scenes(plan: Plan) -> tuple[list[ChainScene], ChainScene]:
     """The elasto-plastic Table 1 scenes of ``plan`` and its elastic (Hertz) scene."""
     common = {"sample_every": plan.sample_every, "thermo_every": plan.thermo_every}
@@ -93,7 +110,7 @@ def plan_scenes(plan: Plan) -> tuple[list[ChainScene], ChainScene]:
             raise ValueError(f"not every (impulse, amplitude) of {plan.amplitudes} is in Table 1")
     hertz = ChainScene(n_beads=plan.hertz_beads, t_end=plan.hertz_t_end, model="hertz",
                        P=20e3, T=10e-6, **common)
-    return scenes, hertz
+    return [_at_accuracy(s, plan) for s in scenes], _at_accuracy(hertz, plan)
 
 
 def crop(result: ChainResult, t_max: float, contacts: int) -> ChainResult:
@@ -614,7 +631,7 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
 
 def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None = None,
               workers: int = 2, progress: bool = True, plan: Plan | None = None,
-              ) -> dict[str, Any]:
+              target_error: float | None = None) -> dict[str, Any]:
     """Run (or reuse) the Table 1 chains, measure the laws and write laws.json, report, figures.
 
     Parameters
@@ -631,6 +648,9 @@ def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None
         Progress bar over the runs (on a terminal) and a line per step on stdout.
     plan : Plan, optional
         Overrides ``quick``.
+    target_error : float, optional
+        Every chain at the time-step rule's step for this accuracy (:attr:`Plan.target_error`)
+        instead of the paper's 5 ns.
 
     Returns
     -------
@@ -640,6 +660,8 @@ def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None
     start = time.perf_counter()
     out = Path(out)
     plan = plan or (QUICK if quick else FULL)
+    if target_error is not None:
+        plan = dataclasses.replace(plan, target_error=target_error)
     sweep_dir = Path(sweep_dir) if sweep_dir is not None else out / "sweep"
     pag_scenes, hertz_scene = plan_scenes(plan)
     scenes = [*pag_scenes, hertz_scene]
