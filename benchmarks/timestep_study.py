@@ -1,41 +1,34 @@
-"""Time-step study of the brass chain (issue 4): LAMMPS' error and cost against a reference.
+"""Time-step study with exact pulse impulses (issue 9): the error of LAMMPS' peak forces against
+the reference, over pulses, amplitudes, radii and materials, and the refit of the rule behind
+``target_error`` (:mod:`granwave.core.timestep`).
 
-For the 100-bead pag chain of ``inputs/chain.in`` hit by a long (20 kN, 10 us) and a short
-(500 kN, 0.2 us) half-sine pulse, runs LAMMPS through :func:`granwave.chain.run_scene` for time
-steps from 1 ns up a geometric sequence (factor sqrt 2, plus the paper's 5 ns and the issue's
-100 ns) until the run fails (a LAMMPS error: NaN, lost atoms, the gran/ep max_overlap error) or
-gives garbage (see :data:`GARBAGE`), and compares with the reference solution of
-:mod:`granwave.chain.reference` (DOP853 at rtol 1e-13, independent of LAMMPS' integrator):
+For every scene of :data:`FIT_SCENES` (uniform pag chains: brass R = 4.7625 mm, steel-like
+E = 200 GPa / sigma_y = 1 GPa / rho = 7800 at R = 2 and 10 mm; pulses of 0.1, 1, 10 and 100 us;
+amplitudes from near yield (an expected contact-1 peak of 20 F_y) to the paper's largest, 500 kN for brass and the same
+multiple of F_y for steel), runs ``inputs/chain.in`` through :func:`granwave.chain.run_scene` at
+time steps ``dt / t_c`` = 0.0025 x sqrt(2)^k up to 0.2 (``t_c`` from
+:func:`granwave.core.timestep.contact_time`), and compares the peak forces with the reference
+(:func:`granwave.chain.reference.solve_scene`, DOP853 at rtol = :data:`REF_RTOL`):
 
-- relative error of the peak force at contacts 5, 20 and 50. LAMMPS' peak is taken from the
-  largest overlap it recorded (``alpha_max``, column p2 of the per-contact dump) through the law,
-  the same function that gives the reference peak, so it is the peak force over every time step
-  with no sampling loss (the sampled maximum, :meth:`ChainResult.peak_forces`, undershoots by
-  up to ~(pi dt_s / w)^2 / 2 for a sampling interval dt_s and pulse width w);
-- error of the leading-front arrival at contact 50 (first time the force exceeds 1 % of the
-  contact's peak, the definition of :meth:`ChainResult.arrival_times`), from the sampled force
-  by cubic interpolation of the four samples around the crossing (the driver's linear
-  interpolation is off by ~1 ns at 250 ns sampling, more than LAMMPS' own error at small dt);
-- the energy balance: ``ChainResult.energy_closure()`` (max |ke + pe + dissipated - work| over
-  the run, relative to the final work; the reference's own closure is ~1e-11), and the errors
-  of the final dissipated energy and of the work done by the pulse;
-- cost: LAMMPS loop time per simulated microsecond, from a separate run with no per-contact
-  output (best of two), and the wall time of the accuracy run.
+- the error is the largest |relative peak-force error| over every contact that yielded and whose
+  reference peak comes before 0.8 t_end ("final" peaks; LAMMPS' p2 is the running alpha_max
+  only for contacts that yielded), LAMMPS' peak read from ``alpha_max`` (p2 of the
+  per-contact dump, updated at every step) through the law, as in the first study;
+- ``t_end`` is sized from ``t_c`` so that ~40 contacts have final peaks (the wave advances about
+  one bead per 4-5 t_c);
+- cost: LAMMPS' loop time of the same run per simulated microsecond (it writes the per-contact
+  dump every ~2 us of simulated time, so this is an upper bound on an output-free run).
 
-Writes ``timestep_study.csv``, ``timestep_study.md`` and ``timestep_study.png`` (error against
-cost, with the Pareto front) into ``--out`` (default ``docs/figures``), plus the printed versus
-continuous PAG law at a few steps and the reference's convergence under tighter tolerances.
+Then fits ``e <= A (dt/T)^2 + B (dt/t_c)^2 + C dt/t_c`` (``C``: printed PAG only) as the
+largest ratios (see :func:`fit_rule`), and with ``--held-out`` runs the held-out chains of
+:data:`HELD_OUT`: the rule's step at ``target_error`` = 1e-3, its error, and the largest step that
+meets 1e-3, by bisection against the reference.
 
-When the study was run (docs/accuracy.md), ``fix halfsine`` applied ``f(t_n)`` at each step, so
-velocity Verlet delivered the trapezoidal sum of the pulse, and the study had an "exact
-impulse" ablation (the pulse applied as its mean over each step) to separate that quadrature
-error from the contact dynamics error. ``fix halfsine`` now applies the pulse's mean over each
-Verlet window, i.e. the exact impulse, so the ablation is what the fix does and was removed;
-the rule's ``A`` term (fitted to the old pulse) is conservative, and issue 9 will refit it.
-Run from the repository root::
+Writes ``timestep_study.{csv,md,png}`` into ``--out`` (default ``docs/figures``). Run from the
+repository root::
 
-    /tmp/venv/bin/python benchmarks/timestep_study.py            # ~6 minutes on 2 cores
-    /tmp/venv/bin/python benchmarks/timestep_study.py --quick    # a few steps, ~1 minute
+    .venv/bin/python benchmarks/timestep_study.py --held-out     # ~5 minutes on 2 cores
+    .venv/bin/python benchmarks/timestep_study.py --quick        # 3 scenes, 4 steps, ~30 s
 """
 
 from __future__ import annotations
@@ -47,487 +40,387 @@ import sys
 import tempfile
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
+from scipy.optimize import brentq
 
-from granwave.chain import ChainResult, run_scene
-from granwave.chain.reference import (
-    ChainModel,
-    ReferenceResult,
-    alpha_max_from_dump,
-    chain_gap_rel,
-    crossing_time,
-    peak_force,
-    solve_scene,
-)
+from granwave.chain import run_scene
+from granwave.chain.reference import alpha_max_from_dump, peak_force, solve_scene
 from granwave.chain.scene import ChainScene
 from granwave.core.logs import loop_time
+from granwave.core.material import Material
 from granwave.core.timestep import A as RULE_A
 from granwave.core.timestep import B as RULE_B
 from granwave.core.timestep import C as RULE_C
 from granwave.core.timestep import contact_time, expected_peak_force, suggest_timestep
 
-FloatArray = NDArray[np.float64]
-
-CONTACTS = (5, 20, 50)          # 1-based contacts whose peak force is compared
-ARRIVAL_CONTACT = 50
-T_END = 1000e-6                 # contact 50 peaks at ~940 us (20 kN) and ~920 us (500 kN)
-SAMPLE_DT = 250e-9              # per-contact sampling interval (s) of the accuracy runs
-THERMO_DT = 0.5e-6              # energy sampling interval (s)
-REF_RTOL = 1e-13                # the reference; 2e-13 (halved accuracy) gives its uncertainty
-PULSES = {"long": (20e3, 10e-6), "short": (500e3, 0.2e-6)}
-# a run is garbage when an error exceeds these (relative; arrival relative to its time)
-GARBAGE = {"peak": 0.10, "arrival": 0.05, "energy": 0.25}
+REF_RTOL = 1e-11                # the reference (its peaks move by < 1e-7 from 1e-10 to 1e-12)
+BRASS = Material()
+STEEL = Material(E=200e9, nu=0.30, sigma_y=1e9, rho=7800.0)
+R_BRASS = 4.7625e-3
+# the constants of the rule as fitted before fix halfsine applied exact impulses
+OLD_CONSTANTS = (3.7, 1.0, 0.01)
+FINAL_CONTACTS = 40             # contacts with a final peak the t_end is sized for
+DT_OVER_TC = tuple(0.0025 * math.sqrt(2.0) ** k for k in range(13))   # 0.0025 ... 0.16
 
 
-@dataclass
-class Row:
-    """One LAMMPS run against the reference."""
+def fy(material: Material, radius: float) -> float:
+    """Yield force of two equal beads (N)."""
+    return material.law().force_y(radius / 2)
 
-    pulse: str
-    form: str
-    dt: float
-    status: str = "ok"
-    peak_err: dict[int, float] = field(default_factory=dict)
-    sampled_err: dict[int, float] = field(default_factory=dict)
-    arrival_err: float = math.nan          # s
-    closure: float = math.nan
-    dissipated_err: float = math.nan
-    work_err: float = math.nan
-    loop_per_us: float = math.nan          # s of LAMMPS loop per simulated us, no output
-    wall_per_us: float = math.nan          # s of the accuracy run (with output) per us
-    all_peak_err: float = math.nan         # largest |error| over every contact with a final peak
 
-    @property
-    def max_peak_err(self) -> float:
-        """Largest |relative peak-force error| over the compared contacts."""
-        return max((abs(v) for v in self.peak_err.values()), default=math.nan)
+def amplitude(material: Material, radius: float, multiple: float) -> float:
+    """An amplitude as a multiple of brass' F_y at the paper's radius, scaled to this contact."""
+    return multiple * fy(material, radius)
+
+
+def near_yield(material: Material, radius: float, t: float, multiple: float = 20.0) -> float:
+    """The amplitude whose expected peak force at contact 1 is ``multiple`` F_y (N)."""
+    target = multiple * fy(material, radius)
+
+    def excess(log_p: float) -> float:
+        scene = ChainScene(n_beads=3, radius=radius, material=material, P=math.exp(log_p), T=t)
+        return math.log(expected_peak_force(scene.impact_load()) / target)
+
+    return math.exp(brentq(excess, math.log(target) - 5.0, math.log(target) + 25.0, xtol=1e-6))
+
+
+def fit_scenes(quick: bool = False) -> dict[str, ChainScene]:
+    """The scenes the rule is fitted on: 60-bead uniform chains (t_end set later)."""
+    out: dict[str, ChainScene] = {}
+    fy_brass = fy(BRASS, R_BRASS)
+    # amplitudes: near yield (an expected peak of 20 F_y at contact 1), and as multiples of F_y
+    # of the paper's 20 kN (4000) and 500 kN (1e5)
+    levels = {"near-yield": 20.0, "20kN-level": 20e3 / fy_brass, "500kN-level": 500e3 / fy_brass}
+    pulses = (0.1e-6, 1e-6, 10e-6, 100e-6)
+    for mname, mat, radius in (("brass", BRASS, R_BRASS), ("steel2mm", STEEL, 2e-3),
+                               ("steel10mm", STEEL, 10e-3)):
+        for lname, mult in levels.items():
+            for t in pulses:
+                p = (near_yield(mat, radius, t) if lname == "near-yield"
+                     else amplitude(mat, radius, mult))
+                scene = ChainScene(n_beads=60, radius=radius, material=mat, P=p, T=t,
+                                   t_end=1e-3)
+                # keep short pulses within the paper's range of bead velocities (I / m1 <= 50
+                # m/s); pulses of 10 us and more push the chain quasi-statically (T > t_c)
+                v1 = scene.total_impulse / float(mat.bead_mass(radius))
+                if v1 > 50.0 and t < 10e-6:
+                    continue
+                out[f"{mname}/{lname}/{t * 1e6:g}us"] = scene
+    # the continuous law on a few scenes, to separate the printed law's jump term
+    for key in ("brass/20kN-level/10us", "brass/500kN-level/0.1us", "steel10mm/20kN-level/1us"):
+        if key in out:
+            out[key + "/continuous"] = out[key].with_(pag_form="continuous")
+    if quick:
+        keep = ("brass/20kN-level/10us", "brass/500kN-level/0.1us", "steel2mm/near-yield/1us")
+        out = {k: v for k, v in out.items() if k in keep}
+    return out
+
+
+def sized(scene: ChainScene) -> ChainScene:
+    """The scene with t_end for ~FINAL_CONTACTS final peaks."""
+    tc = contact_time(scene.impact_load())
+    n = min(FINAL_CONTACTS, scene.n_beads - 2)
+    return scene.with_(t_end=(scene.T + 5.0 * n * tc) / 0.8)
 
 
 @dataclass
 class Reference:
-    """The reference quantities of one scene and their uncertainty."""
-
-    peaks: FloatArray
-    arrival: float
-    dissipated: float
-    work: float
-    closure: float
-    uncertainty: dict[str, float]
+    peaks: np.ndarray
+    final: np.ndarray          # indices of the contacts with a final peak
     wall: float
-    final: NDArray[np.bool_]               # contacts whose peak came before 0.8 t_end
 
 
-def scene_for(pulse: str, form: str = "printed", **changes: object) -> ChainScene:
-    """The 100-bead brass pag chain with one of the two pulses."""
-    p, t = PULSES[pulse]
-    return ChainScene(P=p, T=t, t_end=T_END, pag_form=form).with_(**changes)
+def reference(scene: ChainScene) -> Reference:
+    """The reference peaks and the contacts whose peak is final."""
+    t0 = time.perf_counter()
+    ref = solve_scene(scene, rtol=REF_RTOL)
+    peaked_at = ref.t[np.argmax(ref.alpha, axis=0)]
+    peaks = ref.peak_forces()
+    # LAMMPS' p2 is alpha_max only for contacts that yielded (the current overlap otherwise)
+    law = ref.model.law
+    yielded = np.array([peaks[k] > 1.01 * law.force_y(float(ref.model.rstar[k]))
+                        for k in range(peaks.size)])
+    final = np.nonzero(ref.reached() & yielded & (peaked_at < 0.8 * scene.t_end))[0]
+    return Reference(peaks, final, time.perf_counter() - t0)
 
 
-def reference(scene: ChainScene, cache: Path) -> Reference:
-    """Reference at REF_RTOL, with the change when the tolerance is doubled (cached)."""
-    key = (f"ref_{scene.amplitude:g}_{scene.T:g}_{scene.pag_form}_{scene.t_end:g}_"
-           f"{chain_gap_rel():g}.npz")
-    path = cache / key
-    if path.exists():
-        d = np.load(path)
-        unc = {k[4:]: float(d[k]) for k in d.files if k.startswith("unc_")}
-        return Reference(d["peaks"], float(d["arrival"]), float(d["dissipated"]),
-                         float(d["work"]), float(d["closure"]), unc, float(d["wall"]),
-                         d["final"])
-    fine = solve_scene(scene, rtol=REF_RTOL, atol=REF_RTOL)
-    coarse = solve_scene(scene, rtol=2 * REF_RTOL, atol=2 * REF_RTOL)
-    q_fine, q_coarse = _quantities(fine), _quantities(coarse)
-    unc = {k: abs(q_coarse[k] - q_fine[k]) / abs(q_fine[k]) for k in q_fine if k != "closure"}
-    peaked_at = fine.t[np.argmax(fine.alpha, axis=0)]
-    final = fine.reached() & (peaked_at < 0.8 * scene.t_end)
-    ref = Reference(fine.peak_forces(), q_fine["arrival"], q_fine["dissipated"],
-                    q_fine["work"], q_fine["closure"], unc, fine.wall, final)
-    np.savez(path, peaks=ref.peaks, arrival=ref.arrival, dissipated=ref.dissipated,
-             work=ref.work, closure=ref.closure, wall=ref.wall, final=final,
-             **{f"unc_{k}": v for k, v in unc.items()})
+def lammps_error(scene: ChainScene, ref: Reference, dt: float, work: Path) -> tuple[float, float]:
+    """Largest relative peak error over the final contacts at ``dt``, and loop s per us."""
+    run = scene.with_(dt=dt, sample_every=max(1, round(2e-6 / dt)),
+                      thermo_every=max(1, round(scene.t_end / dt / 50)))
+    with tempfile.TemporaryDirectory(dir=work) as tmp:
+        try:
+            run_scene(run, Path(tmp))
+        except Exception:                       # LAMMPS errors: omega dt, max_overlap
+            return math.inf, math.nan
+        am = alpha_max_from_dump(Path(tmp) / "contacts.dump", scene.n_beads - 1)
+        loop = loop_time((Path(tmp) / "log.lammps").read_text(), "sum")
+    law = scene.material.law(scene.model, scene.pag_form)
+    rstar = np.array([r1 * r2 / (r1 + r2) for r1, r2 in scene.impact_load().pairs])
+    lmp = np.array([peak_force(law, float(rstar[k]), float(am[k])) for k in ref.final])
+    err = float(np.max(np.abs(lmp / ref.peaks[ref.final] - 1.0)))
+    return (err if np.isfinite(err) else math.inf), loop / (scene.t_end * 1e6)
+
+
+@dataclass
+class Row:
+    scene: str
+    dt: float
+    T: float
+    tc: float
+    printed: bool              # the C term applies: printed law, contact 1 past the area switch
+    err: float
+    loop_per_us: float
+    n_final: int
+
+    @property
+    def x(self) -> float:
+        return self.dt / self.T
+
+    @property
+    def y(self) -> float:
+        return self.dt / self.tc
+
+
+def sweep(scenes: dict[str, ChainScene], work: Path, quick: bool) -> list[Row]:
+    rows: list[Row] = []
+    ratios = (0.005, 0.02, 0.04, 0.08) if quick else DT_OVER_TC
+    for name, base in scenes.items():
+        try:
+            scene = sized(base)
+            tc = contact_time(scene.impact_load())
+            ref = reference(scene)
+        except ValueError as exc:                # beyond the law's range
+            print(f"{name}: skipped ({exc})")
+            continue
+        print(f"{name}: P = {scene.P:.4g} N, T = {scene.T:.3g} s, t_c = {tc:.3g} s, "
+              f"t_end = {scene.t_end:.3g} s, {ref.final.size} final peaks, reference "
+              f"{ref.wall:.1f} s", flush=True)
+        if ref.final.size < 3:
+            print("   skipped: fewer than 3 yielded contacts with a final peak")
+            continue
+        for ratio in ratios:
+            dt = ratio * tc
+            err, loop = lammps_error(scene, ref, dt, work)
+            rows.append(Row(name, dt, scene.T, tc, scene.impact_load().crosses_jump, err, loop,
+                            int(ref.final.size)))
+            print(f"   dt/t_c = {ratio:.4f} dt = {dt * 1e9:9.3f} ns  T/dt = {scene.T / dt:8.3g}"
+                  f"  err = {err:.3e}", flush=True)
+            if not err < 0.1:
+                break
+    return rows
+
+
+def usable(r: Row) -> bool:
+    """In the asymptotic range and above the reference's uncertainty."""
+    return 1e-6 < r.err < 1e-2
+
+
+def fit_rule(rows: list[Row]) -> dict[str, float]:
+    """Largest ratios of the measured errors to each term.
+
+    - ``b``: err / (dt/t_c)^2 over the runs with dt >= 0.02 t_c (the O(dt^2) contact term);
+    - ``c``: (err - b (dt/t_c)^2) / (dt/t_c) over the runs below 0.02 t_c of the printed chains
+      whose contact 1 loads past the area-law switch (the -1.6 % force jump, O(dt));
+    - ``a``: what is left above the b and c terms, / (dt/T)^2, over every run (the pulse's shape,
+      now that its impulse is exact); 0 if the contact terms already bound every run.
+    """
+    use = [r for r in rows if usable(r)]
+    b = max(r.err / r.y**2 for r in use if r.y >= 0.02 * 0.999)
+    jumps = [r for r in use if r.printed and r.y < 0.02 * 0.999]
+    c = max([(r.err - b * r.y**2) / r.y for r in jumps] + [0.0])
+    a = max([(r.err - b * r.y**2 - (c * r.y if r.printed else 0.0)) / r.x**2 for r in use]
+            + [0.0])
+    return {"a": a, "b": b, "c": c}
+
+
+def bound(r: Row, constants: tuple[float, float, float]) -> float:
+    a, b, c = constants
+    return a * r.x**2 + b * r.y**2 + (c * r.y if r.printed else 0.0)
+
+
+# held-out chains (not in the fit): other materials, radii, amplitudes, durations, profiles
+ALUMINIUM = Material(E=70e9, nu=0.33, sigma_y=300e6, rho=2700.0)
+HELD_OUT = {
+    "brass 500 kN / 0.2 us (paper), 100 beads": ChainScene(n_beads=100, P=500e3, T=0.2e-6,
+                                                             t_end=1e-3),
+    "brass 20 kN / 10 us (paper), 100 beads": ChainScene(n_beads=100, P=20e3, T=10e-6,
+                                                          t_end=1e-3),
+    "steel R 5 mm, 2 kN / 5 us": ChainScene(n_beads=40, radius=5e-3, material=STEEL, P=2e3,
+                                            T=5e-6, t_end=400e-6),
+    "steel R 3 mm, 50 kN / 0.5 us": ChainScene(n_beads=40, radius=3e-3, material=STEEL,
+                                               P=50e3, T=0.5e-6, t_end=300e-6),
+    "aluminium R 6 mm, 5 kN / 30 us": ChainScene(n_beads=40, radius=6e-3, material=ALUMINIUM,
+                                                 P=5e3, T=30e-6, t_end=800e-6),
+    "brass alternating 0.75 R, 10 kN / 20 us": ChainScene(
+        n_beads=40, profile="alternating", radius2=0.75 * R_BRASS, P=10e3, T=20e-6,
+        t_end=400e-6),
+    "brass tapered 0.98, 100 kN / 0.3 us": ChainScene(n_beads=40, profile="tapered", taper=0.98,
+                                                      P=100e3, T=0.3e-6, t_end=300e-6),
+    "steel R 8 mm, 300 N / 50 us, continuous": ChainScene(
+        n_beads=40, radius=8e-3, material=STEEL, P=300.0, T=50e-6, t_end=1.5e-3,
+        pag_form="continuous"),
+}
+
+
+def held_out_reference(scene: ChainScene) -> Reference:
+    ref = reference(scene)
+    if ref.final.size < 8:
+        raise RuntimeError(f"only {ref.final.size} final peaks; lengthen t_end")
     return ref
 
 
-def _quantities(r: ReferenceResult) -> dict[str, float]:
-    peaks = r.peak_forces()
-    out = {f"peak{c}": float(peaks[c - 1]) for c in CONTACTS}
-    out["arrival"] = float(r.arrival_times()[ARRIVAL_CONTACT - 1])
-    out["dissipated"] = float(r.dissipated().sum())
-    out["work"] = float(r.work[-1])
-    out["closure"] = r.energy_closure(every=20)
+def largest_passing(scene: ChainScene, ref: Reference, target: float, start: float,
+                    work: Path, rel: float = 0.05) -> float:
+    """Largest dt with error <= target, by bracketing up from ``start`` and bisecting.
+
+    The errors are not monotonic in dt (they scatter by ~2x between neighbours): the bracket is
+    the first failing step of a sqrt(2) ladder, and the bisection keeps the passing end.
+    """
+    lo, err = start, lammps_error(scene, ref, start, work)[0]
+    while err > target:                # the rule's step fails: go down
+        lo /= 2.0
+        err = lammps_error(scene, ref, lo, work)[0]
+    hi = lo * math.sqrt(2.0)
+    while lammps_error(scene, ref, hi, work)[0] <= target:
+        lo, hi = hi, hi * math.sqrt(2.0)
+    while hi / lo > 1.0 + rel:
+        mid = math.sqrt(lo * hi)
+        if lammps_error(scene, ref, mid, work)[0] <= target:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+def held_out(work: Path, target: float = 1e-3) -> list[dict[str, object]]:
+    out = []
+    for name, scene in HELD_OUT.items():
+        ref = held_out_reference(scene)
+        load = scene.impact_load()
+        dt = suggest_timestep(load, target)
+        old = suggest_timestep(load, target, OLD_CONSTANTS)
+        err, _ = lammps_error(scene, ref, dt, work)
+        best = largest_passing(scene, ref, target, dt, work)
+        row = {"chain": name, "T_us": scene.T * 1e6, "tc_us": contact_time(load) * 1e6,
+               "final": int(ref.final.size), "old_dt_ns": old * 1e9, "dt_ns": dt * 1e9,
+               "err": err, "best_ns": best * 1e9}
+        print(row, flush=True)
+        out.append(row)
     return out
 
 
-def convergence(scene: ChainScene, rtols: tuple[float, ...]) -> list[dict[str, float]]:
-    """The reference's quantities at a sequence of tolerances (last = most accurate)."""
-    rows = []
-    for rtol in rtols:
-        r = solve_scene(scene, rtol=rtol, atol=rtol)
-        q = _quantities(r)
-        q.update(rtol=rtol, steps=float(r.t.size), events=float(r.events), wall=r.wall)
-        rows.append(q)
-    return rows
-
-
-def timing(scene: ChainScene, work: Path, repeats: int = 2) -> float:
-    """LAMMPS loop seconds per simulated microsecond, without per-contact output (best of)."""
-    quiet = scene.with_(sample_every=scene.steps, thermo_every=scene.steps)
-    best = math.inf
-    for k in range(repeats):
-        run_scene(quiet, work / f"timing{k}")
-        # the driver runs in chunks, each with its own loop line: their sum is the run's
-        best = min(best, loop_time((work / f"timing{k}" / "log.lammps").read_text(), "sum"))
-    return best / (scene.t_end * 1e6)
-
-
-def compare(row: Row, scene: ChainScene, ref: Reference, am: FloatArray,
-            times: FloatArray, forces: FloatArray, thermo: dict[str, list[float]] | None,
-            sampled: FloatArray | None) -> None:
-    """Fill the errors of ``row`` from one LAMMPS run."""
-    model = ChainModel.from_scene(scene)
-    peaks = np.array([peak_force(model.law, float(model.rstar[k]), float(am[k]))
-                      for k in range(am.size)])
-    row.all_peak_err = float(np.max(np.abs(peaks[ref.final] / ref.peaks[ref.final] - 1.0)))
-    for c in CONTACTS:
-        row.peak_err[c] = float(peaks[c - 1] / ref.peaks[c - 1] - 1.0)
-        if sampled is not None:
-            row.sampled_err[c] = float(sampled[c - 1] / ref.peaks[c - 1] - 1.0)
-    k = ARRIVAL_CONTACT - 1
-    row.arrival_err = crossing_time(times, forces[:, k], 0.01 * peaks[k]) - ref.arrival
-    if thermo is not None:
-        work = np.asarray(thermo["v_work"])
-        row.closure = (float(np.max(np.abs(thermo["v_balance"])) / work[-1])
-                       if work[-1] > 0 else math.inf)
-        row.work_err = float(work[-1] / ref.work - 1.0)
-        row.dissipated_err = float(thermo["v_dissipated"][-1] / ref.dissipated - 1.0)
-    values = [*row.peak_err.values(), row.arrival_err / ref.arrival]
-    if not all(np.isfinite(values)):
-        row.status = "garbage (non-finite)"
-    elif row.max_peak_err > GARBAGE["peak"]:
-        row.status = f"garbage (peak error {row.max_peak_err:.2g})"
-    elif abs(row.arrival_err / ref.arrival) > GARBAGE["arrival"]:
-        row.status = f"garbage (arrival error {row.arrival_err / ref.arrival:.2g})"
-    elif thermo is not None and not (abs(row.work_err) <= GARBAGE["energy"]
-                                     and abs(row.dissipated_err) <= GARBAGE["energy"]
-                                     and row.closure <= GARBAGE["energy"]):
-        row.status = "garbage (energy)"
-
-
-def run_halfsine(scene: ChainScene, ref: Reference, work: Path, pulse: str,
-                 time_it: bool = True) -> Row:
-    """One accuracy run (and a timing run) of chain.in as it is."""
-    row = Row(pulse, scene.pag_form, scene.dt)
-    accurate = scene.with_(sample_every=max(1, round(SAMPLE_DT / scene.dt)),
-                           thermo_every=max(1, round(THERMO_DT / scene.dt)))
-    start = time.perf_counter()
-    try:
-        result: ChainResult = run_scene(accurate, work / "accuracy")
-    except Exception as exc:                      # LAMMPS errors: lost atoms, max_overlap
-        row.status = "failed: " + " ".join(str(exc).split())[:160]
-        return row
-    row.wall_per_us = (time.perf_counter() - start) / (scene.t_end * 1e6)
-    thermo = result.thermo
-    if not np.all(np.isfinite(np.asarray(thermo["v_balance"], dtype=float))):
-        row.status = "failed: NaN in thermo"
-        return row
-    am = alpha_max_from_dump(work / "accuracy" / "contacts.dump", scene.n_beads - 1)
-    compare(row, scene, ref, am, result.times, result.forces, thermo, result.peak_forces())
-    if time_it:
-        row.loop_per_us = timing(scene, work)
-    return row
-
-
-def dt_sequence(start: float, factor: float, stop: float, extra: tuple[float, ...]) -> list[float]:
-    """Geometric time steps from ``start`` (factor ``factor``) up to ``stop``, plus ``extra``."""
-    k_max = int(math.floor(math.log(stop / start) / math.log(factor) + 1e-9))
-    seq = {round(start * factor**k, 15) for k in range(k_max + 1)} | set(extra)
-    return sorted(seq)
-
-
-def study(pulse: str, form: str, dts: list[float], ref: Reference, work: Path,
-          stop_on_failure: bool = True, time_it: bool = True) -> list[Row]:
-    """Accuracy (and timing) runs for increasing dt, up to the first failure."""
-    rows = []
-    for dt in dts:
-        scene = scene_for(pulse, form, dt=dt)
-        with tempfile.TemporaryDirectory(dir=work) as tmp:
-            row = run_halfsine(scene, ref, Path(tmp), pulse, time_it=time_it)
-        rows.append(row)
-        print(format_row(row, ref), flush=True)
-        if stop_on_failure and row.status != "ok":
-            break
-    return rows
-
-
-def format_row(row: Row, ref: Reference) -> str:
-    """One line of progress output."""
-    peaks = " ".join(f"{row.peak_err.get(c, math.nan):+.2e}" for c in CONTACTS)
-    return (f"{row.pulse:5s} {row.form:10s} dt={row.dt * 1e9:9.3f} ns "
-            f"peak[5,20,50]={peaks} all={row.all_peak_err:.2e} "
-            f"arr50={row.arrival_err * 1e9:+.3g} ns "
-            f"closure={row.closure:.2e} diss={row.dissipated_err:+.2e} "
-            f"work={row.work_err:+.2e} loop={row.loop_per_us:.3g} s/us  {row.status}")
-
-
-HEADER = ["pulse", "form", "dt_ns", "status", "err_peak5", "err_peak20",
-          "err_peak50", "err_peak_max", "err_peak_all_contacts", "sampled_err_peak5",
-          "sampled_err_peak20", "sampled_err_peak50", "err_arrival50_ns", "err_arrival50_rel",
-          "energy_closure", "err_dissipated", "err_work", "loop_s_per_us", "wall_s_per_us",
-          "steps_per_pulse", "dt_over_tc", "model_bound"]
-
-
-def csv_rows(rows: list[Row], refs: dict[str, Reference]) -> list[list[object]]:
-    """Rows of the CSV table."""
-    out: list[list[object]] = []
-    for r in rows:
-        ref = refs[f"{r.pulse}/{r.form}"]
-        scene = scene_for(r.pulse, r.form, dt=r.dt)
-        tc = contact_time(scene.impact_load())
-        out.append([
-            r.pulse, r.form, f"{r.dt * 1e9:.6g}", r.status,
-            *[f"{r.peak_err.get(c, math.nan):.4e}" for c in CONTACTS],
-            f"{r.max_peak_err:.4e}", f"{r.all_peak_err:.4e}",
-            *[f"{r.sampled_err.get(c, math.nan):.4e}" for c in CONTACTS],
-            f"{r.arrival_err * 1e9:.4g}", f"{r.arrival_err / ref.arrival:.4e}",
-            f"{r.closure:.4e}", f"{r.dissipated_err:.4e}", f"{r.work_err:.4e}",
-            f"{r.loop_per_us:.4g}", f"{r.wall_per_us:.4g}", f"{scene.T / r.dt:.4g}",
-            f"{r.dt / tc:.4g}", f"{bound(r, (RULE_A, RULE_B, RULE_C)):.4e}",
-        ])
-    return out
-
-
-def markdown(rows: list[Row], refs: dict[str, Reference]) -> str:
-    """The results as markdown tables (one per pulse and form)."""
-    lines: list[str] = []
-    groups: dict[tuple[str, str], list[Row]] = {}
-    for r in rows:
-        groups.setdefault((r.pulse, r.form), []).append(r)
-    for (pulse, form), group in groups.items():
-        p, t = PULSES[pulse]
-        ref = refs[f"{pulse}/{form}"]
-        lines += [f"### {p / 1e3:g} kN / {t * 1e6:g} us pulse, pag {form}", "",
-                  "| dt (ns) | peak 5 | peak 20 | peak 50 | all contacts | arrival 50 (ns) "
-                  "| closure | dissipated | work | loop s/us | rule bound | status |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        for r in group:
-            cells = [f"{r.dt * 1e9:.4g}",
-                     *[f"{r.peak_err[c]:+.2e}" if c in r.peak_err else "" for c in CONTACTS],
-                     f"{r.all_peak_err:.2e}" if np.isfinite(r.all_peak_err) else "",
-                     f"{r.arrival_err * 1e9:+.3g}" if np.isfinite(r.arrival_err) else "",
-                     f"{r.closure:.1e}" if np.isfinite(r.closure) else "",
-                     f"{r.dissipated_err:+.1e}" if np.isfinite(r.dissipated_err) else "",
-                     f"{r.work_err:+.1e}" if np.isfinite(r.work_err) else "",
-                     f"{r.loop_per_us:.3g}" if np.isfinite(r.loop_per_us) else "",
-                     f"{bound(r, (RULE_A, RULE_B, RULE_C)):.1e}", r.status]
-            lines.append("| " + " | ".join(cells) + " |")
-        unc = ", ".join(f"{k} {v:.1e}" for k, v in ref.uncertainty.items())
-        lines += ["", f"'all contacts': the largest |peak error| over the {int(ref.final.sum())} "
-                  "contacts whose peak came before 0.8 t_end."]
-        lines += ["", f"Reference (rtol {REF_RTOL:g}): peaks "
-                  + ", ".join(f"{ref.peaks[c - 1]:.6f} N" for c in CONTACTS)
-                  + f"; arrival at 50 {ref.arrival * 1e6:.6f} us; closure {ref.closure:.1e}; "
-                  f"change at twice the tolerance: {unc}.", ""]
-    return "\n".join(lines)
-
-
-def figure(rows: list[Row], path: Path) -> None:
-    """Error against cost with the Pareto front, and error against dt."""
+def figure(rows: list[Row], path: Path, constants: tuple[float, float, float]) -> None:
+    """Error against cost (Pareto fronts per scene group), and error against the bound."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 5))
-    styles = {("long", "printed"): ("C0", "o"), ("short", "printed"): ("C3", "s"),
-              ("long", "continuous"): ("C2", "^"), ("short", "continuous"): ("C1", "v")}
-    for (pulse, form), (color, marker) in styles.items():
-        sel = [r for r in rows if r.pulse == pulse and r.form == form
-               and np.isfinite(r.max_peak_err)]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 5.5))
+    names = sorted({r.scene for r in rows})
+    cmap = plt.get_cmap("tab20")
+    for i, name in enumerate(names):
+        sel = [r for r in rows if r.scene == name and np.isfinite(r.err)
+               and np.isfinite(r.loop_per_us)]
         if not sel:
             continue
-        p, t = PULSES[pulse]
-        label = f"{p / 1e3:g} kN / {t * 1e6:g} us, {form}"
-        dt = np.array([r.dt for r in sel])
-        err = np.array([r.max_peak_err for r in sel])
-        bx.loglog(dt * 1e9, err, marker=marker, color=color, label=label)
-        timed = [r for r in sel if np.isfinite(r.loop_per_us)]
-        if timed:
-            cost = np.array([r.loop_per_us for r in timed])
-            e = np.array([r.max_peak_err for r in timed])
-            ax.loglog(cost, e, marker, color=color, label=label, alpha=0.6)
-            order = np.argsort(cost)
-            front, best = [], math.inf
-            for i in order:
-                if e[i] < best:
-                    best = e[i]
-                    front.append(i)
-            ax.loglog(cost[front], e[front], "-", color=color)
-            for i in front:
-                ax.annotate(f"{timed[i].dt * 1e9:.3g}", (cost[i], e[i]), fontsize=7,
-                            textcoords="offset points", xytext=(3, 3), color=color)
+        color = cmap(i % 20)
+        cost = np.array([r.loop_per_us for r in sel])
+        err = np.array([max(r.err, 1e-9) for r in sel])
+        order = np.argsort(cost)
+        front, best = [], math.inf
+        for j in order:
+            if err[j] < best:
+                best = err[j]
+                front.append(j)
+        ax.loglog(cost[front], err[front], "-o", color=color, ms=3, lw=0.8,
+                  label=name if len(names) <= 40 else None)
+        y = np.array([bound(r, constants) for r in sel])
+        bx.loglog(y, err, "o", color=color, ms=3)
+    lim = np.array([1e-7, 1e-1])
+    bx.loglog(lim, lim, "k-", lw=0.8, label="error = rule's bound")
     for a in (ax, bx):
         a.axhline(1e-3, color="k", lw=0.6, ls=":")
         a.grid(True, which="both", alpha=0.3)
-        a.set_ylabel("max |peak-force error| at contacts 5, 20, 50")
-    bx.axvline(100, color="k", lw=0.6, ls=":")
-    ax.set_xlabel("LAMMPS loop time per simulated microsecond (s), 100 beads, 1 core")
-    ax.set_title("Error vs cost (lines: Pareto front, labels: dt in ns)")
-    bx.set_xlabel("time step dt (ns)")
-    bx.set_title("Error vs time step (dotted: 1e-3 and 100 ns)")
-    ax.legend(fontsize=8)
+        a.set_ylabel("largest |peak-force error| over the final peaks")
+    ax.set_xlabel("LAMMPS loop time per simulated microsecond (s), 60 beads, 1 core")
+    ax.set_title("Pareto fronts, one per fit scene (exact impulses)")
+    ax.legend(fontsize=5, ncol=2)
+    bx.set_xlabel("refit rule's bound A (dt/T)^2 + B (dt/t_c)^2 + C dt/t_c")
+    bx.set_title("Measured error against the refit bound")
     bx.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
 
-def fit_rule(rows: list[Row]) -> dict[str, float]:
-    """Fit the bound e <= a (dt/T)^2 + b (dt/t_c)^2 + c (dt/t_c) to the measured peak errors.
-
-    - ``a`` (pulse quadrature) from the printed runs of the short pulse. When the study was run,
-      ``fix halfsine`` applied ``f(t_n)``, the impulse was short by the trapezoidal deficit and
-      these runs' error dropped 1000-fold with the exact impulse (docs/accuracy.md); the fix
-      now applies exact impulses, so a refit (issue 9) measures only what remains of the pulse
-      term and the current ``A`` is conservative;
-    - ``b`` (contact dynamics, O(dt^2)) from the printed runs of both pulses with
-      dt >= 0.02 t_c (when the study was run, from the exact-impulse ablation at those steps,
-      which is what ``fix halfsine`` now does);
-    - ``c`` (the printed law's force jumps, O(dt): a jump crossed at a random point of a step
-      puts an impulse error ~ jump x dt into the wave) from the long-pulse printed runs with
-      dt < 0.02 t_c (the short pulse never drives a contact past the 1.6 % jump at a0), less
-      their pulse term.
-
-    The error is the largest over every contact whose peak came before 0.8 t_end (about 55 of
-    the 99), not only contacts 5, 20 and 50: the sensitivity of a peak to the impulse differs
-    from contact to contact (up to ~2). Each constant is the largest ratio over runs with an
-    error between 1e-6 (above the reference's uncertainty, < 2e-8) and 1e-2 (the asymptotic
-    range), so the model bounds the measured errors it was fitted to.
-    """
-    out: dict[str, float] = {}
-
-    def usable(r: Row) -> bool:
-        return 1e-6 < r.all_peak_err < 1e-2 and r.status == "ok"
-
-    short = [r for r in rows if r.pulse == "short" and r.form == "printed" and usable(r)]
-    if short:
-        out["a"] = max(r.all_peak_err / (r.dt / PULSES["short"][1]) ** 2 for r in short)
-    tc = {p: contact_time(scene_for(p).impact_load()) for p in PULSES}
-    contact = [r for r in rows if r.form == "printed" and usable(r)
-               and r.dt >= 0.02 * tc[r.pulse]]
-    if contact:
-        out["b"] = max(r.all_peak_err / (r.dt / tc[r.pulse]) ** 2 for r in contact)
-    jumps = [r for r in rows if r.pulse == "long" and r.form == "printed" and usable(r)
-             and r.dt < 0.02 * tc[r.pulse]]
-    if jumps:
-        a = out.get("a", 0.0)
-        out["c"] = max((r.all_peak_err - a * (r.dt / PULSES["long"][1]) ** 2)
-                       / (r.dt / tc[r.pulse]) for r in jumps)
-    return out
-
-
-def bound(row: Row, constants: tuple[float, float, float]) -> float:
-    """The fitted error model at this run's dt (the jump term for the printed law only)."""
-    a, b, c = constants
-    scene = scene_for(row.pulse, row.form, dt=row.dt)
-    x, y = row.dt / scene.T, row.dt / contact_time(scene.impact_load())
-    return a * x**2 + b * y**2 + (c * y if row.form == "printed" else 0.0)
-
-
-def convergence_markdown(scene: ChainScene, label: str) -> str:
-    """The reference's quantities at decreasing tolerances, relative to the tightest."""
-    rtols = (1e-10, 1e-11, 1e-12, 2 * REF_RTOL, REF_RTOL)
-    rows = convergence(scene, rtols)
-    best = rows[-1]
-    keys = [f"peak{c}" for c in CONTACTS] + ["arrival", "dissipated", "work"]
-    lines = [f"### Reference convergence, {label}", "",
-             "| rtol = atol | steps | turning points | wall (s) | "
-             + " | ".join(f"{k} rel. change" for k in keys) + " | closure |",
-             "|---" * (len(keys) + 5) + "|"]
-    for q in rows:
-        cells = [f"{q['rtol']:.0e}", f"{q['steps']:.0f}", f"{q['events']:.0f}",
-                 f"{q['wall']:.1f}"]
-        cells += ["(reference)" if q is best else f"{abs(q[k] / best[k] - 1):.1e}"
-                  for k in keys]
-        cells.append(f"{q['closure']:.1e}")
-        lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "Reference values: " + ", ".join(
-        f"{k} = {best[k]:.10g}" for k in keys) + " (N, s, J).", ""]
-    return "\n".join(lines)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("docs/figures"))
-    parser.add_argument("--workdir", type=Path, default=None,
-                        help="scratch directory (references are cached there)")
-    parser.add_argument("--quick", action="store_true", help="a few time steps only")
-    parser.add_argument("--no-timing", action="store_true")
+    parser.add_argument("--workdir", type=Path, default=None)
+    parser.add_argument("--quick", action="store_true", help="3 scenes, 4 steps each")
+    parser.add_argument("--held-out", action="store_true", help="also the held-out chains")
     args = parser.parse_args(argv)
-    # the scenes' warning that dt resolves the pulse badly: measuring that is the point here
+    # the scenes' and fix halfsine's warnings of a coarse pulse: measuring that is the point
     warnings.filterwarnings("ignore", message="the time step dt")
+    warnings.filterwarnings("ignore", message="LAMMPS WARNING: Fix halfsine")
     args.out.mkdir(parents=True, exist_ok=True)
     work = args.workdir or Path(tempfile.mkdtemp(prefix="timestep_study_"))
     work.mkdir(parents=True, exist_ok=True)
-    time_it = not args.no_timing
-    rows: list[Row] = []
-    refs: dict[str, Reference] = {}
-    for form in ("printed", "continuous"):
-        for pulse in PULSES:
-            t0 = time.perf_counter()
-            refs[f"{pulse}/{form}"] = reference(scene_for(pulse, form), work)
-            print(f"reference {pulse}/{form}: {time.perf_counter() - t0:.1f} s", flush=True)
-
-    if args.quick:
-        seqs = {"long": [5e-9, 100e-9, 800e-9], "short": [1e-9, 5e-9, 20e-9]}
-    else:
-        seqs = {p: dt_sequence(1e-9, math.sqrt(2.0), 1e-4, (5e-9, 100e-9)) for p in PULSES}
-    for pulse in PULSES:
-        rows += study(pulse, "printed", seqs[pulse], refs[f"{pulse}/printed"], work,
-                      time_it=time_it)
-    # printed vs continuous at a few steps
-    few = {"long": [1e-9, 2e-9, 5e-9, 20e-9, 100e-9, 400e-9, 1600e-9],
-           "short": [1e-9, 2e-9, 5e-9, 20e-9]}
-    if args.quick:
-        few = {"long": [5e-9, 100e-9], "short": [5e-9]}
-    for pulse in PULSES:
-        rows += study(pulse, "continuous", few[pulse], refs[f"{pulse}/continuous"], work,
-                      stop_on_failure=False, time_it=False)
-
-    rule = fit_rule(rows)
-    print("fitted error model e = a (dt/T)^2 + b (dt/t_c)^2 + c dt/t_c:", rule,
-          f"(granwave.core.timestep uses A = {RULE_A}, B = {RULE_B}, C = {RULE_C})")
+    start = time.perf_counter()
+    rows = sweep(fit_scenes(args.quick), work, args.quick)
+    sweep_wall = time.perf_counter() - start
+    fit = fit_rule(rows)
+    current = (RULE_A, RULE_B, RULE_C)
+    print(f"fit: {fit}; granwave.core.timestep: A = {RULE_A}, B = {RULE_B}, C = {RULE_C}; "
+          f"old (f(t_n) pulse): {OLD_CONSTANTS}; sweep {sweep_wall:.0f} s", flush=True)
     with open(args.out / "timestep_study.csv", "w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(HEADER)
-        writer.writerows(csv_rows(rows, refs))
-    text = markdown(rows, refs)
-    if not args.quick:
-        for pulse in PULSES:
-            p, t = PULSES[pulse]
-            text += "\n" + convergence_markdown(scene_for(pulse),
-                                                 f"{p / 1e3:g} kN / {t * 1e6:g} us, printed")
-    for pulse in PULSES:
-        s = scene_for(pulse)
-        text += (f"\nsuggest_timestep for the {pulse} pulse at 1e-3: "
-                 f"{suggest_timestep(s.impact_load(), 1e-3) * 1e9:.4g} ns "
-                 f"(expected peak {expected_peak_force(s.impact_load()):.4g} N, "
-                 f"t_c {contact_time(s.impact_load()) * 1e6:.4g} us)\n")
-    text += ("\nfitted error model e <= a (dt/T)^2 + b (dt/t_c)^2 + c dt/t_c (c: printed only): "
-             + ", ".join(f"{k} = {v:.3g}" for k, v in rule.items())
-             + f"; granwave.core.timestep uses A = {RULE_A}, B = {RULE_B}, C = {RULE_C}\n")
-    ok = [r for r in rows if r.status == "ok" and np.isfinite(r.max_peak_err)]
-    above = [r for r in ok if r.all_peak_err > bound(r, (RULE_A, RULE_B, RULE_C))]
-    text += (f"\nruns above the rule's bound: {len(above)} of {len(ok)}"
-             + "".join(f"; {r.pulse}/{r.form} at {r.dt * 1e9:.3g} ns "
-                       f"({r.all_peak_err:.2e} > {bound(r, (RULE_A, RULE_B, RULE_C)):.2e})"
-                       for r in above) + "\n")
-    (args.out / "timestep_study.md").write_text(text)
-    figure(rows, args.out / "timestep_study.png")
-    print(f"wrote {args.out}/timestep_study.{{csv,md,png}}")
+        w = csv.writer(fh)
+        w.writerow(["scene", "jump_term", "T_s", "tc_s", "dt_s", "dt_over_tc", "T_over_dt",
+                    "err_peak_all_final", "final_contacts", "loop_s_per_us", "rule_bound"])
+        for r in rows:
+            w.writerow([r.scene, int(r.printed), f"{r.T:.6g}",
+                        f"{r.tc:.6g}", f"{r.dt:.6g}", f"{r.y:.5g}", f"{1 / r.x:.5g}",
+                        f"{r.err:.4e}", r.n_final, f"{r.loop_per_us:.4g}",
+                        f"{bound(r, current):.4e}"])
+    lines = ["# Time-step study with exact pulse impulses", "",
+             f"Generated by `benchmarks/timestep_study.py{' --quick' if args.quick else ''}`; "
+             f"reference rtol {REF_RTOL:g}; error = largest |relative peak error| over the "
+             "contacts with a final peak. Sweep wall time "
+             f"{sweep_wall:.0f} s.", "",
+             f"Fit (largest ratios): a = {fit['a']:.3g}, b = {fit['b']:.3g}, c = {fit['c']:.3g}."
+             f" Rule in granwave.core.timestep: A = {RULE_A}, B = {RULE_B}, C = {RULE_C}; "
+             f"before exact impulses: A, B, C = {OLD_CONSTANTS}.", ""]
+    ok = [r for r in rows if np.isfinite(r.err)]
+    above = [r for r in ok if r.err > bound(r, current)]
+    lines.append(f"Runs above the current rule's bound: {len(above)} of {len(ok)}"
+                 + "".join(f"; {r.scene} at dt/t_c = {r.y:.3g} ({r.err:.2e} > "
+                           f"{bound(r, current):.2e})" for r in above) + ".")
+    lines += ["", "| scene | T (us) | t_c (us) | final peaks | dt/t_c | dt (ns) | T/dt | error "
+              "| bound | loop s/us |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r.scene} | {r.T * 1e6:g} | {r.tc * 1e6:.3g} | {r.n_final} | "
+                     f"{r.y:.4f} | {r.dt * 1e9:.4g} | {1 / r.x:.3g} | {r.err:.2e} | "
+                     f"{bound(r, current):.1e} | {r.loop_per_us:.3g} |")
+    if args.held_out:
+        t0 = time.perf_counter()
+        table = held_out(work)
+        lines += ["", f"## Held-out chains, target_error = 1e-3 ({time.perf_counter() - t0:.0f}"
+                  " s)", "", "| chain | T (us) | t_c (us) | final peaks | old rule dt (ns) | "
+                  "rule dt (ns) | error | error / target | largest dt meeting 1e-3 (ns) | "
+                  "largest / rule |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for h in table:
+            lines.append(f"| {h['chain']} | {h['T_us']:g} | {h['tc_us']:.3g} | {h['final']} | "
+                         f"{h['old_dt_ns']:.3g} | {h['dt_ns']:.3g} | {h['err']:.2e} | "
+                         f"{h['err'] / 1e-3:.2f} | {h['best_ns']:.3g} | "
+                         f"{h['best_ns'] / h['dt_ns']:.2f} |")
+    (args.out / "timestep_study.md").write_text("\n".join(lines) + "\n")
+    figure(rows, args.out / "timestep_study.png", current)
+    print(f"wrote {args.out}/timestep_study.{{csv,md,png}} in {time.perf_counter() - start:.0f} s")
     return 0
 
 

@@ -52,19 +52,21 @@ from scipy.optimize import brentq
 from granwave.core.law import ContactLaw
 from granwave.core.material import Material, reduced
 
-# error-model constants, fitted by benchmarks/timestep_study.py (docs/accuracy.md) to the
-# largest peak error over every contact whose peak is final (about 43 of the 99 contacts;
-# peaks there respond to the impulse with a sensitivity d ln F / d ln I of up to ~4.5 where
-# trailing waves merge with the leading one):
-# A: largest error / (dt/T)^2 of the 500 kN / 0.2 us runs (pulse-limited): the trapezoidal
-#    impulse deficit pi^2/12 = 0.82 (dt/T)^2 times that sensitivity (fit: 3.68)
-A = 3.7
-# B: largest error / (dt/t_c)^2 of the runs with an exact impulse, dt >= 0.02 t_c (fit: 1.01)
-B = 1.0
-# C: largest error / (dt/t_c) of the 20 kN printed runs below 0.02 t_c, less their pulse
-#    term: the printed PAG law's force jumps (-1.6 % at the area-law switch) give an O(dt)
-#    error (fit: 0.0095)
-C = 0.01
+# error-model constants, refitted by benchmarks/timestep_study.py (docs/accuracy.md, issue 9)
+# with fix halfsine's exact impulses, to the largest peak error over every yielded contact whose
+# peak is final (41-59 per chain) of 30 60-bead chains (brass, steel-like R = 2 and 10 mm;
+# pulses 0.1-100 us; amplitudes from near yield to the paper's largest), dt/t_c 0.0025-0.16.
+# Before the refit (fix halfsine applying f(t_n)): A = 3.7, B = 1.0, C = 0.01.
+# A: the pulse term. With exact impulses no run needs one: runs with dt up to 20x T (T/dt =
+#    0.036) stay within the contact terms (fit: 0), so the pulse does not limit the step
+A = 0.0
+# B: largest error / (dt/t_c)^2 over the runs with dt >= 0.02 t_c (fit: 2.29, the 2 mm steel
+#    chain at 7 kN / 10 us; the 30 chains range from 0.10 to 2.29, median ~0.8)
+B = 2.3
+# C: largest (error - B (dt/t_c)^2) / (dt/t_c) of the printed runs below 0.02 t_c whose first
+#    contact loads past the area-law switch (the -1.6 % force jump; fit 0.023, the same chain);
+#    chains that stay below the switch show no O(dt) term
+C = 0.023
 # the step a scene takes without dt or target_error: the paper's (Sect. 3.1)
 DEFAULT_TIMESTEP = 5e-9
 
@@ -100,6 +102,17 @@ class ImpactLoad:
     def printed_pag(self) -> bool:
         """Whether the law is the printed PAG form (whose force jumps add the C term)."""
         return self.law.model == "pag" and self.law.pag_form == "printed"
+
+    @property
+    def crosses_jump(self) -> bool:
+        """Whether the C term applies: the printed PAG law, with contact 1 expected to load past
+        the area-law switch (the -1.6 % force jump; the +0.31 % jump at yield is invisible)."""
+        if not self.printed_pag:
+            return False
+        r = np.asarray(self.pairs[0], dtype=float)
+        rstar = float(reduced(r[0], r[1]))
+        switch = self.law.area_switch() * self.law.alpha_y(rstar)
+        return expected_peak_force(self) > float(self.law.loading_force(rstar, switch)[0])
 
 
 def contact_stiffness(law: ContactLaw, rstar: float, force: float) -> float:
@@ -208,11 +221,27 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
         raise ValueError(f"target_error must be in (0, 1), got {target_error}")
     a, b, c = (A, B, C) if constants is None else constants
     tc = contact_time(load)
-    steps = [min(math.sqrt(target_error / a), MAX_FRACTION_T) * load.T,
-             min(math.sqrt(target_error / b), MAX_FRACTION_TC) * tc]
-    if load.printed_pag:
+    steps = [min(math.sqrt(target_error / b), MAX_FRACTION_TC) * tc]
+    if a > 0:
+        steps.append(min(math.sqrt(target_error / a), MAX_FRACTION_T) * load.T)
+    if c > 0 and load.crosses_jump:
         steps.append(min(target_error / c, MAX_FRACTION_TC) * tc)
     return min(steps)
+
+
+def expected_error(load: ImpactLoad, dt: float,
+                   constants: Sequence[float] | None = None) -> float:
+    """The rule's bound on the relative peak-force error at the time step ``dt``.
+
+    ``A (dt/T)^2 + B (dt/t_c)^2 + C dt/t_c`` (``C`` for the printed PAG law only), the model
+    :func:`suggest_timestep` keeps each term of at or below its target: a scene given a ``dt``
+    can say what accuracy to expect, and :func:`suggest_timestep` which step would meet more.
+    """
+    if not dt > 0:
+        raise ValueError(f"dt must be > 0, got {dt}")
+    a, b, c = (A, B, C) if constants is None else constants
+    y = dt / contact_time(load)
+    return a * (dt / load.T) ** 2 + b * y**2 + (c * y if load.crosses_jump else 0.0)
 
 
 def resolve_timestep(dt: float | None, target_error: float | None,
