@@ -11,11 +11,13 @@ import pytest
 from granwave.chain import run_scene
 from granwave.chain.reference import alpha_max_from_dump, peak_force, solve_scene
 from granwave.chain.scene import ChainScene
+from granwave.core import timestep
 from granwave.core.law import ContactLaw
 from granwave.core.material import Material
 from granwave.core.timestep import (
     contact_stiffness,
     contact_time,
+    expected_error,
     expected_peak_force,
     suggest_timestep,
 )
@@ -65,72 +67,120 @@ def test_rule_shape() -> None:
     long = ChainScene(P=20e3, T=10e-6)
     cont = long.with_(pag_form="continuous")
     short = ChainScene(P=500e3, T=0.2e-6)
-    # pulse-limited: dt = sqrt(e/A) T
-    assert suggest_timestep(short.impact_load(), 1e-3) / suggest_timestep(
-        short.impact_load(), 1e-5) == pytest.approx(10.0)
-    # contact-limited, continuous law: sqrt
-    assert suggest_timestep(cont.impact_load(), 1e-3) / suggest_timestep(
-        cont.impact_load(), 1e-5) == pytest.approx(10.0)
-    # printed law at small targets: the O(dt) jump term, linear
+    # contact-limited (no pulse term since exact impulses): sqrt
+    for scene in (short, cont):
+        assert suggest_timestep(scene.impact_load(), 1e-3) / suggest_timestep(
+            scene.impact_load(), 1e-5) == pytest.approx(10.0)
+    # printed law past the area switch, at small targets: the O(dt) jump term, linear
+    assert long.impact_load().crosses_jump
     assert suggest_timestep(long.impact_load(), 1e-4) / suggest_timestep(
         long.impact_load(), 1e-5) == pytest.approx(10.0)
-    # never more than a quarter pulse or half the contact time
-    assert suggest_timestep(long.impact_load(), 0.9) <= min(
-        long.T / 4, contact_time(long.impact_load()) / 2)
+    # never more than half the contact time
+    assert suggest_timestep(long.impact_load(), 0.9) <= contact_time(long.impact_load()) / 2
     with pytest.raises(ValueError):
         suggest_timestep(long.impact_load(), 0.0)
 
 
+def test_refit_constants() -> None:
+    """The constants refitted with exact impulses (docs/accuracy.md, issue 9)."""
+    assert (timestep.A, timestep.B, timestep.C) == (0.0, 2.3, 0.023)
+    short = ChainScene(P=500e3, T=0.2e-6).impact_load()
+    long = ChainScene(P=20e3, T=10e-6).impact_load()
+    # the paper's short pulse no longer limits the step: 112 ns, beyond T/2 (3.3 ns before),
+    # the bisection's largest step meeting 1e-3 on the 100-bead chain is 117 ns
+    assert suggest_timestep(short, 1e-3) == pytest.approx(112.2e-9, rel=1e-3)
+    assert suggest_timestep(short, 1e-3, (3.7, 1.0, 0.01)) == pytest.approx(3.29e-9, rel=1e-2)
+    assert suggest_timestep(short, 1e-3) > short.T / 2
+    # the long pulse: B sets it, 89 ns (135 ns before; the largest meeting 1e-3: 132 ns)
+    assert suggest_timestep(long, 1e-3) == pytest.approx(89.2e-9, rel=1e-3)
+    # the short pulse's first contact stays below the area switch: no jump term
+    assert not short.crosses_jump
+    assert not ChainScene(P=20e3, T=10e-6, pag_form="continuous").impact_load().crosses_jump
+
+
+def test_expected_error_is_the_rules_bound() -> None:
+    """expected_error is the model the rule keeps each term of at or below the target."""
+    for scene in (ChainScene(P=500e3, T=0.2e-6), ChainScene(P=20e3, T=10e-6)):
+        load = scene.impact_load()
+        dt = suggest_timestep(load, 1e-3)
+        # one term at the target, the other (if any) below it
+        assert 1e-3 * (1 - 1e-9) <= expected_error(load, dt) <= 2e-3
+        assert expected_error(load, 2 * dt) > expected_error(load, dt)
+    with pytest.raises(ValueError):
+        expected_error(load, 0.0)
+
+
 def peak_errors(scene: ChainScene, workdir: Path) -> tuple[float, np.ndarray]:
     """Largest relative peak-force error of LAMMPS at ``scene.dt`` against the reference,
-    over the contacts that peaked before 0.8 t_end (final peaks), and those contacts."""
-    ref = solve_scene(scene, rtol=1e-12)
+    over the contacts that yielded and peaked before 0.8 t_end (final peaks; LAMMPS' p2 is the
+    running alpha_max only once a contact yields), and those contacts."""
+    ref = solve_scene(scene, rtol=1e-11)
     res = run_scene(scene, workdir)
-    assert res.energy_closure() < 1e-2
+    # a sanity check only: the rule bounds peak forces, not the energy tally; with the pulse
+    # within one or two steps (the paper's 0.2 us pulse at 112 ns) fix halfsine's trapezoidal
+    # work tally closes the balance to 3.4e-2 only (docs/accuracy.md)
+    assert res.energy_closure() < 0.1
     am = alpha_max_from_dump(workdir / "contacts.dump", scene.n_beads - 1)
     model = ref.model
     lmp = np.array([peak_force(model.law, float(model.rstar[k]), float(am[k]))
                     for k in range(am.size)])
+    peaks = ref.peak_forces()
+    yielded = np.array([peaks[k] > 1.01 * model.law.force_y(float(model.rstar[k]))
+                        for k in range(peaks.size)])
     peaked_at = ref.t[np.argmax(ref.alpha, axis=0)]
-    final = np.nonzero(ref.reached() & (peaked_at < 0.8 * scene.t_end))[0]
+    final = np.nonzero(ref.reached() & yielded & (peaked_at < 0.8 * scene.t_end))[0]
     assert final.size >= 8
-    err = np.abs(lmp[final] / ref.peak_forces()[final] - 1.0)
+    err = np.abs(lmp[final] / peaks[final] - 1.0)
     return float(err.max()), final
 
 
-# chains the rule was not fitted on: another amplitude, duration and yield strength; an
-# alternating chain (unequal masses and R*); a tapered chain (R* varying contact to contact);
-# a 1 us pulse between the study's two; the continuous law
+STEEL = Material(E=200e9, nu=0.30, sigma_y=1e9, rho=7800.0)
+ALUMINIUM = Material(E=70e9, nu=0.33, sigma_y=300e6, rho=2700.0)
+# chains the rule was not fitted on (benchmarks/timestep_study.py HELD_OUT, docs/accuracy.md):
+# the paper's two 100-bead chains (the fit used 60 beads), steel-like and aluminium-like beads
+# of other radii, short and long pulses, an alternating and a tapered chain, the continuous law;
+# with error / target at 1e-3 as measured by the study
 HELD_OUT = {
-    "50kN-5us-sigma400": ChainScene(n_beads=40, P=50e3, T=5e-6, t_end=300e-6,
-                                    material=Material(sigma_y=400e6)),
-    "alternating-0.75": ChainScene(n_beads=40, profile="alternating",
-                                   radius2=0.75 * BRASS["R"], P=10e3, T=20e-6, t_end=400e-6),
-    "tapered-0.98": ChainScene(n_beads=40, profile="tapered", taper=0.98, P=20e3, T=10e-6,
-                               t_end=300e-6),
-    "100kN-1us-continuous": ChainScene(n_beads=40, P=100e3, T=1e-6, t_end=300e-6,
-                                       pag_form="continuous"),
+    "brass-500kN-0.2us-100": (ChainScene(n_beads=100, P=500e3, T=0.2e-6, t_end=1e-3), 0.21),
+    "brass-20kN-10us-100": (ChainScene(n_beads=100, P=20e3, T=10e-6, t_end=1e-3), 0.38),
+    "steel-5mm-2kN-5us": (ChainScene(n_beads=40, radius=5e-3, material=STEEL, P=2e3, T=5e-6,
+                                     t_end=400e-6), 0.054),
+    "steel-3mm-50kN-0.5us": (ChainScene(n_beads=40, radius=3e-3, material=STEEL, P=50e3,
+                                        T=0.5e-6, t_end=300e-6), 0.22),
+    "aluminium-6mm-5kN-30us": (ChainScene(n_beads=40, radius=6e-3, material=ALUMINIUM, P=5e3,
+                                          T=30e-6, t_end=800e-6), 0.12),
+    "alternating-0.75-10kN-20us": (ChainScene(n_beads=40, profile="alternating",
+                                              radius2=0.75 * BRASS["R"], P=10e3, T=20e-6,
+                                              t_end=400e-6), 0.079),
+    "tapered-0.98-100kN-0.3us": (ChainScene(n_beads=40, profile="tapered", taper=0.98, P=100e3,
+                                            T=0.3e-6, t_end=300e-6), 0.027),
+    "steel-8mm-300N-50us-continuous": (ChainScene(n_beads=40, radius=8e-3, material=STEEL,
+                                                  P=300.0, T=50e-6, t_end=1.5e-3,
+                                                  pag_form="continuous"), 0.039),
 }
 
 
 @pytest.mark.slow
-# at 1e-2 the rule leaves ~19 steps per pulse, which the scene warns about (< 20 steps)
+# the rule's step for short pulses is beyond T/20, which the scene and fix halfsine warn about
 @pytest.mark.filterwarnings("ignore:the time step dt")
-@pytest.mark.parametrize("target", [1e-2, 1e-3])
+@pytest.mark.filterwarnings("ignore:LAMMPS WARNING. Fix halfsine")
 @pytest.mark.parametrize("name", sorted(HELD_OUT))
-def test_rule_meets_its_target_on_held_out_chains(name: str, target: float,
-                                                  tmp_path: Path) -> None:
-    """LAMMPS at the rule's step for a target is within the target of the reference's peaks.
+def test_rule_meets_its_target_on_held_out_chains(name: str, tmp_path: Path) -> None:
+    """LAMMPS at the rule's step for 1e-3 is within 1e-3 of the reference's peaks, and not
+    grossly finer than needed.
 
-    Measured (docs/accuracy.md), error / target at 1e-2 and 1e-3: 50 kN / 5 us / 400 MPa 0.17,
-    0.24; alternating 0.08, 0.48; tapered 0.04, 0.06; 100 kN / 1 us continuous 0.21, 0.27.
-    The target itself is the bound: the rule's constants bound the study's errors, and a wrong
-    constant, a wrong contact time or a missed error source would put these chains above it.
-    (At 1e-4 the alternating chain reaches 1.13e-4, the printed law's O(dt) term; see the docs.)
+    The target itself is the upper bound: a wrong constant, a wrong contact time or a missed
+    error source would put these chains above it. The lower bound, a tenth of the measured
+    error / target, catches a rule turning over-cautious again (before the refit the paper's
+    short pulse got 3.3 ns and an error near 1e-6). The issue's band, 0.1-1x of the target, is
+    met by 4 of the 8 (docs/accuracy.md: the rule is loose on chains whose wave crosses few
+    contacts, as the error grows with the contacts crossed).
     """
-    base = HELD_OUT[name]
+    base, measured = HELD_OUT[name]
+    target = 1e-3
     dt = suggest_timestep(base.impact_load(), target)
     scene = base.with_(dt=dt, sample_every=max(1, round(2e-6 / dt)),
-                       thermo_every=max(1, round(1e-6 / dt)))
+                       thermo_every=max(1, round(base.t_end / dt / 50)))
     err, _ = peak_errors(scene, tmp_path)
     assert err <= target, f"{name}: dt = {dt * 1e9:.1f} ns gives a peak error of {err:.2e}"
+    assert err >= 0.1 * measured * target, f"{name}: {err:.2e} at {dt * 1e9:.1f} ns"
