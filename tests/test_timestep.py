@@ -184,3 +184,16 @@ def test_rule_meets_its_target_on_held_out_chains(name: str, tmp_path: Path) -> 
     err, _ = peak_errors(scene, tmp_path)
     assert err <= target, f"{name}: dt = {dt * 1e9:.1f} ns gives a peak error of {err:.2e}"
     assert err >= 0.1 * measured * target, f"{name}: {err:.2e} at {dt * 1e9:.1f} ns"
+
+
+def test_target_error_warns_of_the_work_tally_with_the_step_that_would_do() -> None:
+    """A pulse spread over ~2 steps has exact impulse and peaks, but fix halfsine's work tally
+    is off by ~0.4 (dt/T)^4 (3.3e-2 measured at 112 ns for 0.2 us): target_error says so."""
+    with pytest.warns(UserWarning, match=r"off by about 4.0e-02 of the work; dt = 4.472e-08 s"):
+        ChainScene(P=500e3, T=0.2e-6, target_error=1e-3)
+    # the long pulse spreads over 112 steps: no such warning
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ChainScene(P=20e3, T=10e-6, target_error=1e-3)

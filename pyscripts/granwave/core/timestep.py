@@ -42,6 +42,7 @@ one term dominates, e.g. the pulse term for short pulses, the contact terms for 
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -67,6 +68,10 @@ B = 2.3
 #    contact loads past the area-law switch (the -1.6 % force jump; fit 0.023, the same chain);
 #    chains that stay below the switch show no O(dt) term
 C = 0.023
+# fix halfsine's work tally (the trapezoidal rule on f v at full steps) with the pulse spread over
+# few steps: measured error of the work done on the paper's brass chain by 500 kN / 0.2 us,
+# 0.34-0.39 (dt/T)^4 for T/dt from 1.8 to 10 (docs/accuracy.md); the peaks are not affected
+WORK_TALLY = 0.4
 # the step a scene takes without dt or target_error: the paper's (Sect. 3.1)
 DEFAULT_TIMESTEP = 5e-9
 
@@ -258,7 +263,16 @@ def resolve_timestep(dt: float | None, target_error: float | None,
     """
     if target_error is None:
         return DEFAULT_TIMESTEP if dt is None else dt
-    suggested = suggest_timestep(load(), target_error)
+    impact = load()
+    suggested = suggest_timestep(impact, target_error)
+    work_dt = (target_error / WORK_TALLY) ** 0.25 * impact.T
+    if suggested > work_dt:
+        warnings.warn(
+            f"dt = {suggested:.4g} s meets target_error = {target_error:g} for the peak forces, "
+            f"but spreads the pulse T = {impact.T:.4g} s over {impact.T / suggested:.3g} steps: "
+            "fix halfsine's work tally, and so the energy balance, is then off by about "
+            f"{WORK_TALLY * (suggested / impact.T) ** 4:.1e} of the work; dt = {work_dt:.4g} s "
+            "would keep it within the target", stacklevel=4)
     if dt is not None and dt != suggested:
         raise ValueError(f"contradictory time step: dt = {dt} s, but target_error = "
                          f"{target_error} asks for dt = {suggested} s; give one of them")
