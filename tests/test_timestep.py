@@ -172,9 +172,10 @@ def test_rule_meets_its_target_on_held_out_chains(name: str, tmp_path: Path) -> 
     The target itself is the upper bound: a wrong constant, a wrong contact time or a missed
     error source would put these chains above it. The lower bound, a tenth of the measured
     error / target, catches a rule turning over-cautious again (before the refit the paper's
-    short pulse got 3.3 ns and an error near 1e-6). The issue's band, 0.1-1x of the target, is
-    met by 4 of the 8 (docs/accuracy.md: the rule is loose on chains whose wave crosses few
-    contacts, as the error grows with the contacts crossed).
+    short pulse got 3.3 ns and an error near 1e-6). Every chain is below the target; the issue's
+    band (error 0.1-1x of the target, step within 2x of the largest meeting it) holds for 3 of
+    the 8 (docs/accuracy.md: the rule is loose on chains whose wave crosses few contacts, as
+    the error grows with the contacts crossed).
     """
     base, measured = HELD_OUT[name]
     target = 1e-3

@@ -4,26 +4,28 @@ The rule needs only what :class:`ImpactLoad` holds (the law, the beads' material
 contacts the wave crosses and the pulse), which every scene provides (e.g.
 :meth:`granwave.chain.ChainScene.impact_load`), so it imports no scene.
 
-With velocity Verlet and ``fix halfsine``, three errors set the accuracy of the peak contact
-forces:
+With velocity Verlet and ``fix halfsine`` (which applies the pulse's mean over each Verlet
+window, so its impulse is exact at any step), three errors could set the accuracy of the peak
+contact forces:
 
-- the pulse: when the study was run, ``fix halfsine`` applied ``f(t_n)`` at each step, so the
-  impulse delivered was the trapezoidal sum of the half-sine, short by ``pi^2/12 (dt/T)^2``,
-  and the peak forces followed the impulse (``A (dt/T)^2``). ``fix halfsine`` now applies the
-  pulse's mean over each Verlet window, so the impulse is exact at any step and the ``A`` term
-  only over-estimates the remaining error of the pulse's shape (conservative; docs/accuracy.md);
+- the pulse's shape (``A (dt/T)^2``): when the rule was first fitted, ``fix halfsine`` applied
+  ``f(t_n)``, the impulse was short by ``pi^2/12 (dt/T)^2`` and this term dominated short pulses
+  (A = 3.7). With exact impulses the refit finds none: runs with the pulse inside a single step
+  (T/dt down to 0.036) stay within the contact terms, so ``A = 0``;
 - the contact dynamics: the phase and amplitude error ``~ (omega dt)^2`` of the stiffest
   contact oscillation, ``omega = sqrt(2 k / m*)``, ``k = dF/dalpha`` at the peak force (the
   unloading slope of a yielded PAG or Thornton contact, steeper than its loading curve), ``m*``
   the reduced mass of the two beads; ``t_c = 2 / omega`` is also Verlet's stability limit
-  for that contact (``B (dt/t_c)^2``);
-- for the printed PAG law only, its force jumps (+0.31 % at yield, -1.6 % at the area-law
-  switch): a step lands at a random point across a jump and mis-times it by up to dt, an
-  O(dt) error (``C dt/t_c``).
+  for that contact (``B (dt/t_c)^2``). It accumulates along the chain (about linearly with the
+  contacts the wave crosses), so chains much shorter than the fit's get more accuracy than asked;
+- for the printed PAG law whose first contact loads past the area-law switch (the -1.6 % force
+  jump; :attr:`ImpactLoad.crosses_jump`): a step lands at a random point across the jump and
+  mis-times it by up to dt, an O(dt) error (``C dt/t_c``).
 
-The study (``benchmarks/timestep_study.py``: the 100-bead brass chain, 20 kN / 10 us and
-500 kN / 0.2 us pulses, dt from 1 ns to failure) bounds the largest relative peak-force error
-over all contacts whose peak is final by::
+The study (``benchmarks/timestep_study.py``: 30 60-bead chains, brass and steel-like beads of
+2-10 mm, pulses 0.1-100 us, amplitudes from near yield to the paper's largest; dt/t_c from
+0.0025 to 0.16) bounds the largest relative peak-force error over all yielded contacts whose
+peak is final by::
 
     e(dt) <= A (dt/T)^2 + B (dt/t_c)^2 + C dt/t_c
 
@@ -33,10 +35,13 @@ impulse, capped at ``P``; the rule needs it only roughly, since the PAG unloadin
 slowly with the force: ``t_c`` changes by ~1.3x between 7 and 20 kN for brass).
 :func:`suggest_timestep` keeps each term at or below the target::
 
-    dt = min(sqrt(e/A) T, sqrt(e/B) t_c, (e/C) t_c [printed PAG], T/4, t_c/2)
+    dt = min(sqrt(e/B) t_c, (e/C) t_c [jump], sqrt(e/A) T and T/4 [if A > 0], t_c/2)
 
-(the "fraction of min(T, t_c)" form: the sum of the terms is then at most 3 e, and in practice
-one term dominates, e.g. the pulse term for short pulses, the contact terms for long ones).
+(the sum of the terms is then at most 2 e; in practice one term dominates).
+:func:`expected_error` gives the bound at a given step. The energy balance is another matter:
+with the pulse spread over few steps, ``fix halfsine``'s work tally is off by about
+``WORK_TALLY (dt/T)^4``, which :func:`resolve_timestep` warns about with the step that keeps it
+within the target.
 """
 
 from __future__ import annotations
@@ -204,9 +209,11 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
                      constants: Sequence[float] | None = None) -> float:
     """A time step whose peak-force error should stay at or below ``target_error`` (s).
 
-    ``dt = min(sqrt(e/A) T, sqrt(e/B) t_c, (e/C) t_c, T/4, t_c/2)``, the ``C`` term for the
-    printed PAG law only, with ``t_c`` from :func:`contact_time` at the expected peak force
-    (:func:`expected_peak_force`, from P and the impulse; see the module docstring).
+    ``dt = min(sqrt(e/B) t_c, (e/C) t_c, sqrt(e/A) T, t_c/2)``, the ``C`` term only when
+    :attr:`ImpactLoad.crosses_jump`, the ``A`` term (and the T/4 cap) only for ``A > 0`` (the
+    refit's ``A`` is 0: with exact impulses the pulse does not limit the step), with ``t_c``
+    from :func:`contact_time` at the expected peak force (:func:`expected_peak_force`, from P
+    and the impulse; see the module docstring).
 
     Parameters
     ----------
