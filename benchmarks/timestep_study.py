@@ -2,11 +2,11 @@
 the reference, over pulses, amplitudes, radii and materials, and the refit of the rule behind
 ``target_error`` (:mod:`granwave.core.timestep`).
 
-For every scene of :data:`FIT_SCENES` (uniform pag chains: brass R = 4.7625 mm, steel-like
-E = 200 GPa / sigma_y = 1 GPa / rho = 7800 at R = 2 and 10 mm; pulses of 0.1, 1, 10 and 100 us;
-amplitudes from near yield (an expected contact-1 peak of 20 F_y) to the paper's largest, 500 kN for brass and the same
-multiple of F_y for steel), runs ``inputs/chain.in`` through :func:`granwave.chain.run_scene` at
-time steps ``dt / t_c`` = 0.0025 x sqrt(2)^k up to 0.2 (``t_c`` from
+For every scene of :func:`fit_scenes` (60-bead uniform pag chains: brass R = 4.7625 mm,
+steel-like E = 200 GPa / sigma_y = 1 GPa / rho = 7800 at R = 2 and 10 mm; pulses of 0.1, 1, 10
+and 100 us; amplitudes from near yield (an expected contact-1 peak of 20 F_y) to the paper's
+largest, 500 kN for brass and the same multiple of F_y for steel), runs ``inputs/chain.in``
+through :func:`granwave.chain.run_scene` at dt/t_c = 0.0025 x sqrt(2)^k up to 0.16 (``t_c`` from
 :func:`granwave.core.timestep.contact_time`), and compares the peak forces with the reference
 (:func:`granwave.chain.reference.solve_scene`, DOP853 at rtol = :data:`REF_RTOL`):
 
@@ -28,7 +28,7 @@ Writes ``timestep_study.{csv,md,png}`` into ``--out`` (default ``docs/figures``)
 repository root::
 
     .venv/bin/python benchmarks/timestep_study.py --held-out     # ~5 minutes on 2 cores
-    .venv/bin/python benchmarks/timestep_study.py --quick        # 3 scenes, 4 steps, ~30 s
+    .venv/bin/python benchmarks/timestep_study.py --quick        # 2 scenes, 4 steps, ~15 s
 """
 
 from __future__ import annotations

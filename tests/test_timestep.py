@@ -187,6 +187,7 @@ def test_rule_meets_its_target_on_held_out_chains(name: str, tmp_path: Path) -> 
     assert err >= 0.1 * measured * target, f"{name}: {err:.2e} at {dt * 1e9:.1f} ns"
 
 
+@pytest.mark.filterwarnings("ignore:the time step dt")
 def test_target_error_warns_of_the_work_tally_with_the_step_that_would_do() -> None:
     """A pulse spread over ~2 steps has exact impulse and peaks, but fix halfsine's work tally
     is off by ~0.4 (dt/T)^4 (3.3e-2 measured at 112 ns for 0.2 us): target_error says so."""
