@@ -28,7 +28,7 @@ Writes ``timestep_study.{csv,md,png}`` into ``--out`` (default ``docs/figures``)
 repository root::
 
     .venv/bin/python benchmarks/timestep_study.py --held-out     # ~5 minutes on 2 cores
-    .venv/bin/python benchmarks/timestep_study.py --quick        # 2 scenes, 4 steps, ~15 s
+    .venv/bin/python benchmarks/timestep_study.py --quick        # 3 scenes, 4 steps, ~15 s
 """
 
 from __future__ import annotations
