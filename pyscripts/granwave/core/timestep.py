@@ -4,26 +4,28 @@ The rule needs only what :class:`ImpactLoad` holds (the law, the beads' material
 contacts the wave crosses and the pulse), which every scene provides (e.g.
 :meth:`granwave.chain.ChainScene.impact_load`), so it imports no scene.
 
-With velocity Verlet and ``fix halfsine``, three errors set the accuracy of the peak contact
-forces:
+With velocity Verlet and ``fix halfsine`` (which applies the pulse's mean over each Verlet
+window, so its impulse is exact at any step), three errors could set the accuracy of the peak
+contact forces:
 
-- the pulse: when the study was run, ``fix halfsine`` applied ``f(t_n)`` at each step, so the
-  impulse delivered was the trapezoidal sum of the half-sine, short by ``pi^2/12 (dt/T)^2``,
-  and the peak forces followed the impulse (``A (dt/T)^2``). ``fix halfsine`` now applies the
-  pulse's mean over each Verlet window, so the impulse is exact at any step and the ``A`` term
-  only over-estimates the remaining error of the pulse's shape (conservative; docs/accuracy.md);
+- the pulse's shape (``A (dt/T)^2``): when the rule was first fitted, ``fix halfsine`` applied
+  ``f(t_n)``, the impulse was short by ``pi^2/12 (dt/T)^2`` and this term dominated short pulses
+  (A = 3.7). With exact impulses the refit finds none: runs with the pulse inside a single step
+  (T/dt down to 0.036) stay within the contact terms, so ``A = 0``;
 - the contact dynamics: the phase and amplitude error ``~ (omega dt)^2`` of the stiffest
   contact oscillation, ``omega = sqrt(2 k / m*)``, ``k = dF/dalpha`` at the peak force (the
   unloading slope of a yielded PAG or Thornton contact, steeper than its loading curve), ``m*``
   the reduced mass of the two beads; ``t_c = 2 / omega`` is also Verlet's stability limit
-  for that contact (``B (dt/t_c)^2``);
-- for the printed PAG law only, its force jumps (+0.31 % at yield, -1.6 % at the area-law
-  switch): a step lands at a random point across a jump and mis-times it by up to dt, an
-  O(dt) error (``C dt/t_c``).
+  for that contact (``B (dt/t_c)^2``). It accumulates along the chain (about linearly with the
+  contacts the wave crosses), so chains much shorter than the fit's get more accuracy than asked;
+- for the printed PAG law whose first contact loads past the area-law switch (the -1.6 % force
+  jump; :attr:`ImpactLoad.crosses_jump`): a step lands at a random point across the jump and
+  mis-times it by up to dt, an O(dt) error (``C dt/t_c``).
 
-The study (``benchmarks/timestep_study.py``: the 100-bead brass chain, 20 kN / 10 us and
-500 kN / 0.2 us pulses, dt from 1 ns to failure) bounds the largest relative peak-force error
-over all contacts whose peak is final by::
+The study (``benchmarks/timestep_study.py``: 30 60-bead chains, brass and steel-like beads of
+2-10 mm, pulses 0.1-100 us, amplitudes from near yield to the paper's largest; dt/t_c from
+0.0025 to 0.16) bounds the largest relative peak-force error over all yielded contacts whose
+peak is final by::
 
     e(dt) <= A (dt/T)^2 + B (dt/t_c)^2 + C dt/t_c
 
@@ -33,15 +35,19 @@ impulse, capped at ``P``; the rule needs it only roughly, since the PAG unloadin
 slowly with the force: ``t_c`` changes by ~1.3x between 7 and 20 kN for brass).
 :func:`suggest_timestep` keeps each term at or below the target::
 
-    dt = min(sqrt(e/A) T, sqrt(e/B) t_c, (e/C) t_c [printed PAG], T/4, t_c/2)
+    dt = min(sqrt(e/B) t_c, (e/C) t_c [jump], sqrt(e/A) T and T/4 [if A > 0], t_c/2)
 
-(the "fraction of min(T, t_c)" form: the sum of the terms is then at most 3 e, and in practice
-one term dominates, e.g. the pulse term for short pulses, the contact terms for long ones).
+(the sum of the terms is then at most 2 e; in practice one term dominates).
+:func:`expected_error` gives the bound at a given step. The energy balance is another matter:
+with the pulse spread over few steps, ``fix halfsine``'s work tally is off by about
+``WORK_TALLY (dt/T)^4``, which :func:`resolve_timestep` warns about with the step that keeps it
+within the target.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -52,19 +58,25 @@ from scipy.optimize import brentq
 from granwave.core.law import ContactLaw
 from granwave.core.material import Material, reduced
 
-# error-model constants, fitted by benchmarks/timestep_study.py (docs/accuracy.md) to the
-# largest peak error over every contact whose peak is final (about 43 of the 99 contacts;
-# peaks there respond to the impulse with a sensitivity d ln F / d ln I of up to ~4.5 where
-# trailing waves merge with the leading one):
-# A: largest error / (dt/T)^2 of the 500 kN / 0.2 us runs (pulse-limited): the trapezoidal
-#    impulse deficit pi^2/12 = 0.82 (dt/T)^2 times that sensitivity (fit: 3.68)
-A = 3.7
-# B: largest error / (dt/t_c)^2 of the runs with an exact impulse, dt >= 0.02 t_c (fit: 1.01)
-B = 1.0
-# C: largest error / (dt/t_c) of the 20 kN printed runs below 0.02 t_c, less their pulse
-#    term: the printed PAG law's force jumps (-1.6 % at the area-law switch) give an O(dt)
-#    error (fit: 0.0095)
-C = 0.01
+# error-model constants, refitted by benchmarks/timestep_study.py (docs/accuracy.md, issue 9)
+# with fix halfsine's exact impulses, to the largest peak error over every yielded contact whose
+# peak is final (41-59 per chain) of 30 60-bead chains (brass, steel-like R = 2 and 10 mm;
+# pulses 0.1-100 us; amplitudes from near yield to the paper's largest), dt/t_c 0.0025-0.16.
+# Before the refit (fix halfsine applying f(t_n)): A = 3.7, B = 1.0, C = 0.01.
+# A: the pulse term. With exact impulses no run needs one: runs with dt up to 20x T (T/dt =
+#    0.036) stay within the contact terms (fit: 0), so the pulse does not limit the step
+A = 0.0
+# B: largest error / (dt/t_c)^2 over the runs with dt >= 0.02 t_c (fit: 2.29, the 2 mm steel
+#    chain at 7 kN / 10 us; the 30 chains range from 0.10 to 2.29, median ~0.8)
+B = 2.3
+# C: largest (error - B (dt/t_c)^2) / (dt/t_c) of the printed runs below 0.02 t_c whose first
+#    contact loads past the area-law switch (the -1.6 % force jump; fit 0.023, the same chain);
+#    chains that stay below the switch show no O(dt) term
+C = 0.023
+# fix halfsine's work tally (the trapezoidal rule on f v at full steps) with the pulse spread over
+# few steps: measured error of the work done on the paper's brass chain by 500 kN / 0.2 us,
+# 0.34-0.39 (dt/T)^4 for T/dt from 1.8 to 10 (docs/accuracy.md); the peaks are not affected
+WORK_TALLY = 0.4
 # the step a scene takes without dt or target_error: the paper's (Sect. 3.1)
 DEFAULT_TIMESTEP = 5e-9
 
@@ -100,6 +112,17 @@ class ImpactLoad:
     def printed_pag(self) -> bool:
         """Whether the law is the printed PAG form (whose force jumps add the C term)."""
         return self.law.model == "pag" and self.law.pag_form == "printed"
+
+    @property
+    def crosses_jump(self) -> bool:
+        """Whether the C term applies: the printed PAG law, with contact 1 expected to load past
+        the area-law switch (the -1.6 % force jump; the +0.31 % jump at yield is invisible)."""
+        if not self.printed_pag:
+            return False
+        r = np.asarray(self.pairs[0], dtype=float)
+        rstar = float(reduced(r[0], r[1]))
+        switch = self.law.area_switch() * self.law.alpha_y(rstar)
+        return expected_peak_force(self) > float(self.law.loading_force(rstar, switch)[0])
 
 
 def contact_stiffness(law: ContactLaw, rstar: float, force: float) -> float:
@@ -186,9 +209,11 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
                      constants: Sequence[float] | None = None) -> float:
     """A time step whose peak-force error should stay at or below ``target_error`` (s).
 
-    ``dt = min(sqrt(e/A) T, sqrt(e/B) t_c, (e/C) t_c, T/4, t_c/2)``, the ``C`` term for the
-    printed PAG law only, with ``t_c`` from :func:`contact_time` at the expected peak force
-    (:func:`expected_peak_force`, from P and the impulse; see the module docstring).
+    ``dt = min(sqrt(e/B) t_c, (e/C) t_c, sqrt(e/A) T, t_c/2)``, the ``C`` term only when
+    :attr:`ImpactLoad.crosses_jump`, the ``A`` term (and the T/4 cap) only for ``A > 0`` (the
+    refit's ``A`` is 0: with exact impulses the pulse does not limit the step), with ``t_c``
+    from :func:`contact_time` at the expected peak force (:func:`expected_peak_force`, from P
+    and the impulse; see the module docstring).
 
     Parameters
     ----------
@@ -208,11 +233,27 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
         raise ValueError(f"target_error must be in (0, 1), got {target_error}")
     a, b, c = (A, B, C) if constants is None else constants
     tc = contact_time(load)
-    steps = [min(math.sqrt(target_error / a), MAX_FRACTION_T) * load.T,
-             min(math.sqrt(target_error / b), MAX_FRACTION_TC) * tc]
-    if load.printed_pag:
+    steps = [min(math.sqrt(target_error / b), MAX_FRACTION_TC) * tc]
+    if a > 0:
+        steps.append(min(math.sqrt(target_error / a), MAX_FRACTION_T) * load.T)
+    if c > 0 and load.crosses_jump:
         steps.append(min(target_error / c, MAX_FRACTION_TC) * tc)
     return min(steps)
+
+
+def expected_error(load: ImpactLoad, dt: float,
+                   constants: Sequence[float] | None = None) -> float:
+    """The rule's bound on the relative peak-force error at the time step ``dt``.
+
+    ``A (dt/T)^2 + B (dt/t_c)^2 + C dt/t_c`` (``C`` for the printed PAG law only), the model
+    :func:`suggest_timestep` keeps each term of at or below its target: a scene given a ``dt``
+    can say what accuracy to expect, and :func:`suggest_timestep` which step would meet more.
+    """
+    if not dt > 0:
+        raise ValueError(f"dt must be > 0, got {dt}")
+    a, b, c = (A, B, C) if constants is None else constants
+    y = dt / contact_time(load)
+    return a * (dt / load.T) ** 2 + b * y**2 + (c * y if load.crosses_jump else 0.0)
 
 
 def resolve_timestep(dt: float | None, target_error: float | None,
@@ -229,7 +270,16 @@ def resolve_timestep(dt: float | None, target_error: float | None,
     """
     if target_error is None:
         return DEFAULT_TIMESTEP if dt is None else dt
-    suggested = suggest_timestep(load(), target_error)
+    impact = load()
+    suggested = suggest_timestep(impact, target_error)
+    work_dt = (target_error / WORK_TALLY) ** 0.25 * impact.T
+    if suggested > work_dt:
+        warnings.warn(
+            f"dt = {suggested:.4g} s meets target_error = {target_error:g} for the peak forces, "
+            f"but spreads the pulse T = {impact.T:.4g} s over {impact.T / suggested:.3g} steps: "
+            "fix halfsine's work tally, and so the energy balance, is then off by about "
+            f"{WORK_TALLY * (suggested / impact.T) ** 4:.1e} of the work; dt = {work_dt:.4g} s "
+            "would keep it within the target", stacklevel=4)
     if dt is not None and dt != suggested:
         raise ValueError(f"contradictory time step: dt = {dt} s, but target_error = "
                          f"{target_error} asks for dt = {suggested} s; give one of them")
