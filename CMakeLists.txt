@@ -33,14 +33,16 @@ set(GRANWAVE_PLUGIN_SOURCES
   pair_style/granwave_plugin.cpp
   pair_style/pair_gran_ep.cpp
   pair_style/fix_gran_ep_history.cpp
-  pair_style/fix_halfsine.cpp)
+  pair_style/fix_halfsine.cpp
+  pair_style/fix_dt_gran_ep.cpp)
 set(GRANWAVE_LAW_SOURCES pair_style/law_capi.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h
   pair_style/contact_record.h
   pair_style/pair_gran_ep.h
   pair_style/fix_gran_ep_history.h
-  pair_style/fix_halfsine.h)
+  pair_style/fix_halfsine.h
+  pair_style/fix_dt_gran_ep.h)
 
 # build id: SHA-256 of (path and SHA-256 of each source, in the order above) and the LAMMPS
 # version, so that identical sources built on the same wheel give identical ids (gw_build_id()
@@ -54,7 +56,7 @@ endforeach()
 string(SHA256 GRANWAVE_BUILD_ID "${_digests}")
 message(STATUS "granwave: build id ${GRANWAVE_BUILD_ID}")
 
-# the LAMMPS plugin: pair gran/ep and its history fix
+# the LAMMPS plugin: pair gran/ep, its history fix, fix halfsine and fix dt/gran_ep
 add_library(granwaveplugin MODULE ${GRANWAVE_PLUGIN_SOURCES})
 set_target_properties(granwaveplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_link_libraries(granwaveplugin PRIVATE lammps_headers)

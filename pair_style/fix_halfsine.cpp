@@ -24,7 +24,8 @@ static constexpr double MIN_PULSE_STEPS = 20.0;
 
 FixHalfSine::FixHalfSine(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), amplitude(0.0), duration(0.0), dim(0), force_now(0.0),
-    power_before(0.0), work_here(0.0)
+    power_before(0.0), work_here(0.0), force_step(-1), window_lo(0.0), delivered(0.0),
+    dt_window(0.0)
 {
   if (narg != 5 && narg != 7)
     error->all(FLERR, "Fix halfsine expects: ID group halfsine P T [dir x|y|z], got {} values",
@@ -90,14 +91,58 @@ void FixHalfSine::post_force(int /*vflag*/)
 {
   const double dt = update->dt;
   const double t = update->atime + (update->ntimestep - update->atimestep) * dt;
-  // velocity Verlet applies the force of step n for dt (half before, half after t_n), the
-  // force of t = 0 only for dt/2: the pulse's mean over that window makes the impulse exact
-  force_now = (t > 0.0) ? pulse_mean(t - 0.5 * dt, t + 0.5 * dt) : pulse_mean(0.0, 0.5 * dt);
+  if (update->setupflag && t > 0.0 && force_step == update->ntimestep && dt != dt_window) {
+    // a new run at the step where dt changed: the rest of the window begun with the old dt
+    force_now = rest_of_window(t);
+  } else {
+    // velocity Verlet applies the force of step n for dt (half before, half after t_n), the
+    // force of t = 0 only for dt/2: the pulse's mean over that window makes the impulse exact
+    force_now = (t > 0.0) ? pulse_mean(t - 0.5 * dt, t + 0.5 * dt) : pulse_mean(0.0, 0.5 * dt);
+    window_lo = (t > 0.0) ? t - 0.5 * dt : 0.0;
+    delivered = (t > 0.0) ? 0.5 * dt * force_now : 0.0;
+    dt_window = dt;
+    force_step = update->ntimestep;
+  }
   if (force_now == 0.0) return;
   double **f = atom->f;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++)
     if (mask[i] & groupbit) f[i][dim] += force_now;
+}
+
+/* ----------------------------------------------------------------------
+   force for the second half kick of the window begun at window_lo, when
+   that kick takes dt/2 with the new dt: the impulse of the window up to
+   t + dt/2, less what the first half kick delivered, over dt/2
+------------------------------------------------------------------------- */
+
+double FixHalfSine::rest_of_window(double t) const
+{
+  const double half = 0.5 * update->dt;
+  const double hi = t + half;
+  return (pulse_mean(window_lo, hi) * (hi - window_lo) - delivered) / half;
+}
+
+/* ----------------------------------------------------------------------
+   dt changed after this step (fix dt/gran_ep, defined after this fix): the
+   force already in f is used next for the new dt/2, so it becomes the rest
+   of its window; the work integral restarts from the new f.v
+------------------------------------------------------------------------- */
+
+void FixHalfSine::reset_dt()
+{
+  if (force_step != update->ntimestep || update->dt == dt_window) return;
+  const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  const double force_new = rest_of_window(t);
+  const double change = force_new - force_now;
+  force_now = force_new;
+  if (change != 0.0) {
+    double **f = atom->f;
+    const int *mask = atom->mask;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (mask[i] & groupbit) f[i][dim] += change;
+  }
+  power_before = local_power();
 }
 
 /* ----------------------------------------------------------------------
@@ -117,13 +162,14 @@ double FixHalfSine::pulse_mean(double a, double b) const
 }
 
 /* ----------------------------------------------------------------------
-   work += dt/2 (f v before + f v now), with full-step velocities
+   work += dt/2 (f v before + f v now), with full-step velocities and the dt
+   of the step just taken (even if a later fix has changed it since)
 ------------------------------------------------------------------------- */
 
 void FixHalfSine::end_of_step()
 {
   const double power_now = local_power();
-  work_here += 0.5 * update->dt * (power_before + power_now);
+  work_here += 0.5 * dt_window * (power_before + power_now);    // this step's dt
   power_before = power_now;
 }
 
@@ -152,16 +198,27 @@ double FixHalfSine::compute_scalar()
 }
 
 /* ----------------------------------------------------------------------
-   restart: the work done so far (the step's f.v is rebuilt in setup)
+   restart: a NaN marker, the work done so far and the window of the last
+   step's force (so that a restart where dt changed continues it exactly);
+   the step's f.v is rebuilt in setup. Files with the work alone (no marker)
+   are read too.
 ------------------------------------------------------------------------- */
+
+enum RestartSlot { R_MARKER = 0, R_WORK, R_STEP, R_WINDOW_LO, R_DELIVERED, R_DT_WINDOW, NRESTART };
 
 void FixHalfSine::write_restart(FILE *fp)
 {
-  double total = compute_scalar();
+  double list[NRESTART];
+  list[R_MARKER] = std::nan("");
+  list[R_WORK] = compute_scalar();
+  list[R_STEP] = static_cast<double>(force_step);
+  list[R_WINDOW_LO] = window_lo;
+  list[R_DELIVERED] = delivered;
+  list[R_DT_WINDOW] = dt_window;
   if (comm->me == 0) {
-    const int size = sizeof(double);
+    const int size = NRESTART * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(&total, sizeof(double), 1, fp);
+    fwrite(list, sizeof(double), NRESTART, fp);
   }
 }
 
@@ -169,7 +226,16 @@ void FixHalfSine::write_restart(FILE *fp)
 
 void FixHalfSine::restart(char *buf)
 {
-  double total;
-  std::memcpy(&total, buf, sizeof(double));
+  double list[NRESTART];
+  std::memcpy(list, buf, sizeof(double));
+  double total = list[R_MARKER];
+  if (std::isnan(list[R_MARKER])) {
+    std::memcpy(list, buf, sizeof(list));
+    total = list[R_WORK];
+    force_step = static_cast<bigint>(list[R_STEP]);
+    window_lo = list[R_WINDOW_LO];
+    delivered = list[R_DELIVERED];
+    dt_window = list[R_DT_WINDOW];
+  }
   work_here = (comm->me == 0) ? total : 0.0;
 }

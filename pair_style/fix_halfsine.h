@@ -20,6 +20,7 @@ class FixHalfSine : public Fix {
   void setup(int) override;
   void post_force(int) override;
   void end_of_step() override;
+  void reset_dt() override;
   double compute_scalar() override;
   void write_restart(FILE *) override;
   void restart(char *) override;
@@ -31,8 +32,15 @@ class FixHalfSine : public Fix {
   double power_before;           // sum of f.v over owned group atoms, previous step
   double work_here;              // work done on owned atoms so far (trapezoidal rule)
 
+  // the Verlet window of the force of step force_step (for a dt changed between steps, as
+  // fix dt/gran_ep does): it starts at window_lo, its first half kick took dt_window / 2 and
+  // delivered the impulse `delivered`; the second half kick takes the next step's dt / 2
+  bigint force_step;
+  double window_lo, delivered, dt_window;
+
   double local_power() const;
   double pulse_mean(double a, double b) const;
+  double rest_of_window(double t) const;
 };
 
 }    // namespace LAMMPS_NS

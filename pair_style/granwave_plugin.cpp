@@ -1,7 +1,8 @@
 /* ----------------------------------------------------------------------
-   granwave: registers pair gran/ep and its history fix with LAMMPS
+   granwave: registers pair gran/ep, its history fix, fix halfsine and fix dt/gran_ep
 ------------------------------------------------------------------------- */
 
+#include "fix_dt_gran_ep.h"
 #include "fix_gran_ep_history.h"
 #include "fix_halfsine.h"
 #include "pair_gran_ep.h"
@@ -44,6 +45,11 @@ static void *create_halfsine(void *lmp, int argc, char **argv)
   return static_cast<Fix *>(new FixHalfSine(static_cast<LAMMPS *>(lmp), argc, argv));
 }
 
+static void *create_dt(void *lmp, int argc, char **argv)
+{
+  return static_cast<Fix *>(new FixDtGranEP(static_cast<LAMMPS *>(lmp), argc, argv));
+}
+
 static void *create_history(void *lmp, int argc, char **argv)
 {
   return static_cast<Fix *>(new FixGranEPHistory(static_cast<LAMMPS *>(lmp), argc, argv));
@@ -74,5 +80,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   rec.name = "halfsine";
   rec.info = "half-sine force pulse on a group, with the work it does";
   rec.creator.v2 = &create_halfsine;
+  add(&rec, lmp);
+
+  rec.name = "dt/gran_ep";
+  rec.info = "adaptive time step from the stiffest gran/ep contact and the pulse";
+  rec.creator.v2 = &create_dt;
   add(&rec, lmp);
 }

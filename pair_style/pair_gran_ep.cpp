@@ -53,7 +53,7 @@ PairGranEP::PairGranEP(LAMMPS *lmp) :
     maxrad(nullptr), laws(nullptr), pag_form(GranWave::PagForm::PRINTED),
     thornton_pressure(GranWave::ThorntonPressure::P_Y), max_contacts(DEFAULT_MAX_CONTACTS),
     warn_overlap(DEFAULT_WARN_OVERLAP), max_overlap(DEFAULT_MAX_OVERLAP), history(nullptr),
-    created_history(0), warned_overlap(0), warned_mixing(0), warned_timestep(0),
+    created_history(0), warned_overlap(0), warned_mixing(0), warned_timestep(0), omega_max(0.0),
     worst_overlap{0.0, 0, 0}
 {
   single_enable = 1;
@@ -116,6 +116,7 @@ void PairGranEP::compute(int eflag, int vflag)
   int **firstneigh = list->firstneigh;
 
   double scratch[Record::NSLOT];
+  double omega2_max = 0.0;    // the stiffest contact, for fix dt/gran_ep
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -174,7 +175,9 @@ void PairGranEP::compute(int eflag, int vflag)
         // (omega dt)^2 of the contact as a two-body oscillator, with the branch's stiffness
         // (at least the loading stiffness): Verlet is unstable beyond omega dt = 2
         const double k = slope_n * force / (alpha - slope_from);
-        const double wdt2 = k * (1.0 / rmass[i] + 1.0 / rmass[j]) * dtsq;
+        const double omega2 = k * (1.0 / rmass[i] + 1.0 / rmass[j]);
+        if (omega2 > omega2_max) omega2_max = omega2;
+        const double wdt2 = omega2 * dtsq;
         if (wdt2 > WARN_OMEGA_DT * WARN_OMEGA_DT) check_timestep(std::sqrt(wdt2), i, j);
       }
 
@@ -192,6 +195,7 @@ void PairGranEP::compute(int eflag, int vflag)
     }
   }
 
+  omega_max = std::sqrt(omega2_max);
   if (update->setupflag) report_setup_overlap();
   if (eflag_global) pvector[0] = dissipated_here();
 }
@@ -738,11 +742,17 @@ void PairGranEP::read_restart_settings(FILE *fp)
 }
 
 /* ----------------------------------------------------------------------
-   per-type-pair coefficients: E and nu as given, Estar and sigma_y in use
+   per-type-pair coefficients: E and nu as given, Estar and sigma_y in use;
+   omega_max (dim 0): sqrt(k/m*) of this rank's stiffest touching contact in
+   the last compute() (0 when none touches), read by fix dt/gran_ep
 ------------------------------------------------------------------------- */
 
 void *PairGranEP::extract(const char *str, int &dim)
 {
+  if (strcmp(str, "omega_max") == 0) {
+    dim = 0;
+    return (void *) &omega_max;
+  }
   dim = 2;
   if (strcmp(str, "E") == 0) return (void *) e_mod;
   if (strcmp(str, "nu") == 0) return (void *) nu;

@@ -48,6 +48,7 @@ class PairGranEP : public Pair {
   FixGranEPHistory *history;    // nullptr when every type pair is hertz
   int created_history;          // 1 once this pair style has created its history fix
   int warned_overlap, warned_mixing, warned_timestep;
+  double omega_max;    // sqrt(k/m*) of the stiffest touching contact, last compute(), this rank
   struct {
     double ratio;
     tagint atom1, atom2;

@@ -1,0 +1,206 @@
+/* ----------------------------------------------------------------------
+   granwave: fix dt/gran_ep (see docs/fix_dt_gran_ep.md)
+------------------------------------------------------------------------- */
+
+#include "fix_dt_gran_ep.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "modify.h"
+#include "output.h"
+#include "pair.h"
+#include "update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+
+static constexpr double DEFAULT_GROW = 1.1;
+
+/* ----------------------------------------------------------------------
+   args: ID group dt/gran_ep N fraction [pulse T Tfraction] [min dtmin]
+         [max dtmax] [grow g]
+------------------------------------------------------------------------- */
+
+FixDtGranEP::FixDtGranEP(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), fraction(0.0), pulse_t(0.0), pulse_fraction(0.0), dtmin(0.0),
+    dtmax(0.0), grow(DEFAULT_GROW), omega_max(nullptr), tc_last(0.0), resets(0)
+{
+  if (narg < 5)
+    error->all(FLERR,
+               "Fix dt/gran_ep expects: ID group dt/gran_ep N fraction [pulse T Tfraction] "
+               "[min dtmin] [max dtmax] [grow g], got {} values",
+               narg - 3);
+  nevery = utils::inumeric(FLERR, arg[3], false, lmp);
+  if (nevery < 1) error->all(FLERR, "Fix dt/gran_ep: N must be an integer >= 1, got {}", arg[3]);
+  fraction = utils::numeric(FLERR, arg[4], false, lmp);
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    error->all(FLERR,
+               "Fix dt/gran_ep: fraction must be in (0, 1] (of the contact time t_c; Verlet is "
+               "unstable beyond sqrt(2)), got {}",
+               arg[4]);
+
+  int iarg = 5;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "pulse") {
+      if (iarg + 2 >= narg)
+        error->all(FLERR, "Fix dt/gran_ep keyword pulse needs two values: T Tfraction");
+      pulse_t = parse_positive("pulse T", arg[iarg + 1]);
+      pulse_fraction = parse_positive("pulse Tfraction", arg[iarg + 2]);
+      if (pulse_fraction > 1.0)
+        error->all(FLERR, "Fix dt/gran_ep: pulse Tfraction must be in (0, 1], got {}",
+                   arg[iarg + 2]);
+      iarg += 3;
+    } else if (key == "min" || key == "max" || key == "grow") {
+      if (iarg + 1 >= narg) error->all(FLERR, "Fix dt/gran_ep keyword {} needs a value", key);
+      const double value = parse_positive(key.c_str(), arg[iarg + 1]);
+      if (key == "min") dtmin = value;
+      else if (key == "max") dtmax = value;
+      else if (value < 1.0)
+        error->all(FLERR, "Fix dt/gran_ep: grow must be >= 1, got {}", arg[iarg + 1]);
+      else grow = value;
+      iarg += 2;
+    } else {
+      error->all(FLERR, "Unknown fix dt/gran_ep keyword {}: expected pulse, min, max or grow",
+                 key);
+    }
+  }
+  if (dtmin > 0.0 && dtmax > 0.0 && dtmin > dtmax)
+    error->all(FLERR, "Fix dt/gran_ep: min {} must not exceed max {}", dtmin, dtmax);
+
+  scalar_flag = 1;
+  vector_flag = 1;
+  size_vector = 2;
+  global_freq = 1;
+  extscalar = 0;
+  extvector = 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixDtGranEP::parse_positive(const char *keyword, const char *value)
+{
+  const double x = utils::numeric(FLERR, value, false, lmp);
+  if (!(x > 0.0) || !std::isfinite(x))
+    error->all(FLERR, "Fix dt/gran_ep: {} must be > 0, got {}", keyword, value);
+  return x;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixDtGranEP::setmask()
+{
+  return FixConst::END_OF_STEP;
+}
+
+/* ----------------------------------------------------------------------
+   the stiffest contact comes from pair gran/ep; plain velocity Verlet only
+------------------------------------------------------------------------- */
+
+void FixDtGranEP::init()
+{
+  if (strcmp(update->integrate_style, "verlet") != 0)
+    error->all(FLERR, "Fix dt/gran_ep supports run_style verlet only, not {}",
+               update->integrate_style);
+  if (!atom->rmass_flag)
+    error->all(FLERR, "Fix dt/gran_ep requires per-atom masses (atom_style sphere)");
+  int dim = -1;
+  omega_max = nullptr;
+  if (force->pair) omega_max = static_cast<const double *>(force->pair->extract("omega_max", dim));
+  if (!omega_max || dim != 0)
+    error->all(FLERR,
+               "Fix dt/gran_ep requires pair_style gran/ep (it reads the stiffest contact "
+               "from it), got pair style {}",
+               force->pair_style ? force->pair_style : "none");
+  // fix halfsine corrects its force when dt changes (reset_dt); in setup that force must
+  // already be in f, so the pulse must come first
+  bool seen_self = false;
+  for (auto &ifix : modify->get_fix_list()) {
+    if (ifix == this) seen_self = true;
+    else if (seen_self && strcmp(ifix->style, "halfsine") == 0)
+      error->all(FLERR,
+                 "Fix dt/gran_ep {} must be defined after fix halfsine {} (the pulse corrects "
+                 "its force when dt changes)",
+                 id, ifix->id);
+  }
+  if (dtmin > 0.0 && update->dt < dtmin && comm->me == 0)
+    error->warning(FLERR, "Fix dt/gran_ep: the time step {} is below min {}; it will be raised",
+                   update->dt, dtmin);
+}
+
+/* ----------------------------------------------------------------------
+   reset at the start of a run only on the steps end_of_step would, so that
+   a run split into pieces (or restarted) takes the same steps as one run
+------------------------------------------------------------------------- */
+
+void FixDtGranEP::setup(int /*vflag*/)
+{
+  if (update->ntimestep % nevery == 0) adapt();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixDtGranEP::end_of_step()
+{
+  adapt();
+}
+
+/* ----------------------------------------------------------------------
+   new dt from the forces just computed: fraction * t_c of the stiffest
+   contact (t_c = sqrt(2 m* / k) = sqrt(2) / omega, as core/timestep.py),
+   at most grow * dt, at most Tfraction * T during the pulse, within
+   [dtmin, dtmax]; unchanged when nothing touches
+------------------------------------------------------------------------- */
+
+void FixDtGranEP::adapt()
+{
+  double omega = 0.0;
+  MPI_Allreduce(omega_max, &omega, 1, MPI_DOUBLE, MPI_MAX, world);
+
+  const double dt_old = update->dt;
+  double dt = dt_old;
+  tc_last = 0.0;
+  if (omega > 0.0) {
+    tc_last = std::sqrt(2.0) / omega;
+    dt = std::min(fraction * tc_last, grow * dt_old);
+  }
+  const double t = update->atime + (update->ntimestep - update->atimestep) * dt_old;
+  if (pulse_t > 0.0 && t < pulse_t) dt = std::min(dt, pulse_fraction * pulse_t);
+  if (dtmax > 0.0) dt = std::min(dt, dtmax);
+  if (dtmin > 0.0) dt = std::max(dt, dtmin);
+  if (dt == dt_old) return;
+
+  // the time so far at the old step, then the new step everywhere it is cached
+  update->update_time();
+  update->dt = dt;
+  update->dt_default = 0;
+  if (force->pair) force->pair->reset_dt();
+  for (auto &ifix : modify->get_fix_list()) ifix->reset_dt();
+  output->reset_dt();
+  resets++;
+}
+
+/* ----------------------------------------------------------------------
+   the time step in use
+------------------------------------------------------------------------- */
+
+double FixDtGranEP::compute_scalar()
+{
+  return update->dt;
+}
+
+/* ----------------------------------------------------------------------
+   1: t_c of the stiffest contact at the last check (0 when none touched),
+   2: number of changes of dt so far (this run)
+------------------------------------------------------------------------- */
+
+double FixDtGranEP::compute_vector(int n)
+{
+  return n == 0 ? tc_last : static_cast<double>(resets);
+}

@@ -1,0 +1,40 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   granwave: fix dt/gran_ep, an adaptive time step. Every N steps it sets dt
+   to a fraction of the contact time scale of the stiffest touching gran/ep
+   contact, bounded by the pulse, a growth factor and dtmin/dtmax, in the
+   manner of LAMMPS' fix dt/reset. See docs/fix_dt_gran_ep.md.
+------------------------------------------------------------------------- */
+
+#ifndef GRANWAVE_FIX_DT_GRAN_EP_H
+#define GRANWAVE_FIX_DT_GRAN_EP_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class FixDtGranEP : public Fix {
+ public:
+  FixDtGranEP(class LAMMPS *, int, char **);
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void end_of_step() override;
+  double compute_scalar() override;
+  double compute_vector(int) override;
+
+ private:
+  double fraction;                       // dt = fraction * t_c of the stiffest contact
+  double pulse_t, pulse_fraction;        // dt <= pulse_fraction * pulse_t while t < pulse_t
+  double dtmin, dtmax;                   // bounds (0: none)
+  double grow;                           // largest factor dt may grow by per reset
+  const double *omega_max;               // sqrt(k/m*) of the stiffest contact, from gran/ep
+  double tc_last;                        // t_c of the stiffest contact at the last reset (0: none)
+  bigint resets;                         // how many times dt changed
+
+  void adapt();
+  double parse_positive(const char *keyword, const char *value);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
