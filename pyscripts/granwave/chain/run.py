@@ -58,7 +58,8 @@ def run_scene(
     work = Path(workdir)
     work.mkdir(parents=True, exist_ok=True)
     version = run_input(input_path("chain.in"), scene.variables(str(work)), scene.steps,
-                        work / "log.lammps", progress, chunks)
+                        work / "log.lammps", progress, chunks,
+                        t_end=scene.t_end if scene.adaptive else None)
     return _collect(scene, work, version, window_contacts)
 
 

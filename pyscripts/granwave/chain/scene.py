@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from granwave.core.adaptive import adaptive_step
 from granwave.core.law import check_names
 from granwave.core.material import Material
 from granwave.core.scene import SceneData
@@ -61,6 +62,12 @@ class ChainScene(SceneData):
         Steps between per-contact samples (dump local); 0 for none.
     thermo_every : int
         Steps between energy samples.
+    adaptive : bool
+        Adapt the time step during the run (``fix dt/gran_ep``, docs/fix_dt_gran_ep.md): every
+        10 steps dt is set from the stiffest touching contact and the pulse, for
+        ``target_error`` (default 1e-3); ``dt`` (or the fixed rule's step) is the first step,
+        the run lasts until ``t_end`` and :attr:`steps` is only the estimate ``t_end / dt``.
+        Sample and thermo intervals stay in steps.
     """
 
     n_beads: int = 100
@@ -79,6 +86,7 @@ class ChainScene(SceneData):
     sample_every: int = 20
     thermo_every: int = 1000
     target_error: float | None = None
+    adaptive: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.n_beads, int) or self.n_beads < 2:
@@ -120,6 +128,8 @@ class ChainScene(SceneData):
                 "is applied exactly, but its shape coarsely; use a smaller dt or target_error",
                 stacklevel=3,
             )
+        if not isinstance(self.adaptive, bool):
+            raise ValueError(f"adaptive must be True or False, got {self.adaptive!r}")
         for name in ("sample_every", "thermo_every"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < (0 if name == "sample_every" else 1):
@@ -141,7 +151,7 @@ class ChainScene(SceneData):
 
     @property
     def steps(self) -> int:
-        """Number of time steps of the run."""
+        """Number of time steps of the run (with ``adaptive``, the estimate at the first dt)."""
         return round(self.t_end / self.dt)
 
     def radii(self) -> list[float]:
@@ -170,17 +180,27 @@ class ChainScene(SceneData):
             "P": self.amplitude, "T": self.T, "dt": self.dt, "t_end": self.t_end,
             "thermo_every": self.thermo_every, "dump_every": self.sample_every, "out": out,
         }
-        return {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+        settings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+        if self.adaptive:
+            settings.update(adaptive_step(self.impact_load(), self.target_error).variables())
+        return settings
 
     def key_data(self) -> dict[str, Any]:
         """The physical run, as plain data: equal for two scenes that run the same chain.
 
         The load is its amplitude (to 12 digits, so that ``P`` and the ``impulse`` it implies
         agree), the time step the resolved ``dt`` (not the ``target_error`` it came from), and
-        ``radius2`` or ``taper`` only for the profile that uses it.
+        ``radius2`` or ``taper`` only for the profile that uses it. ``adaptive`` is kept
+        only when True (with the target its fractions come from), so the keys of fixed-step
+        runs are those they always had.
         """
         data = self.to_dict()
         data["P"] = float(f"{self.amplitude:.12g}")
+        if self.adaptive:
+            data["adaptive"] = adaptive_step(self.impact_load(),
+                                             self.target_error).variables()
+        else:
+            data.pop("adaptive")
         for unused in ("impulse", "target_error"):
             data.pop(unused)
         if self.profile == "alternating":

@@ -52,17 +52,23 @@ class LocalFrame(_Table):
         Column names as written after ``ITEM: ENTRIES``.
     data : ndarray, shape (rows, len(columns))
         The entries.
+    time : float or None
+        Simulation time of the snapshot, if the dump writes it (``dump_modify time yes``, as
+        the inputs do with an adaptive step); None otherwise.
     """
 
     step: int
     columns: tuple[str, ...]
     data: NDArray[np.float64]
+    time: float | None = None
 
 
 def _snapshots(path: str | Path, count_item: str, rows_item: str, kind: str,
-               ) -> Iterator[tuple[int, list[str], tuple[str, ...], NDArray[np.float64]]]:
-    """The snapshots of a LAMMPS text dump: step, the header lines between the count and the
-    rows, the column names and the rows (float64).
+               ) -> Iterator[tuple[int, float | None, list[str], tuple[str, ...],
+                                   NDArray[np.float64]]]:
+    """The snapshots of a LAMMPS text dump: step, time (None unless the dump writes
+    ``ITEM: TIME``), the header lines between the count and the rows, the column names and the
+    rows (float64).
 
     ``count_item`` is what follows ``ITEM: NUMBER OF`` (``ENTRIES`` or ``ATOMS``),
     ``rows_item`` the item that names the columns (``ENTRIES`` or ``ATOMS``) and ``kind`` the
@@ -73,6 +79,10 @@ def _snapshots(path: str | Path, count_item: str, rows_item: str, kind: str,
             line = fh.readline()
             if not line:
                 return
+            time = None
+            if line.startswith("ITEM: TIME") and not line.startswith("ITEM: TIMESTEP"):
+                time = float(fh.readline())
+                line = fh.readline()
             if not line.startswith("ITEM: TIMESTEP"):
                 raise ValueError(f"{path}: expected 'ITEM: TIMESTEP', got {line.strip()!r}")
             step = int(fh.readline())
@@ -93,7 +103,7 @@ def _snapshots(path: str | Path, count_item: str, rows_item: str, kind: str,
             data = (
                 np.loadtxt(text, ndmin=2) if rows else np.empty((0, len(columns)), dtype=float)
             )
-            yield step, header, columns, data
+            yield step, time, header, columns, data
 
 
 def read_local(path: str | Path) -> Iterator[LocalFrame]:
@@ -114,8 +124,8 @@ def read_local(path: str | Path) -> Iterator[LocalFrame]:
     ValueError
         If the file is not a ``dump local`` file or a snapshot is truncated.
     """
-    for step, _, columns, data in _snapshots(path, "ENTRIES", "ENTRIES", "dump local"):
-        yield LocalFrame(step, columns, data)
+    for step, time, _, columns, data in _snapshots(path, "ENTRIES", "ENTRIES", "dump local"):
+        yield LocalFrame(step, columns, data, time)
 
 
 # what the granwave inputs write per contact: compute property/local patom1 patom2 as c_pid[1..2]
@@ -179,7 +189,8 @@ def contact_frames(path: str | Path, index: ContactIndex, dt: float) -> Iterator
         The contacts (a growing index takes in new pairs as they appear; the frames then get
         longer).
     dt : float
-        The time step (s): a frame's time is its step times ``dt``.
+        The time step (s): a frame's time is its step times ``dt``, unless the dump writes
+        its times (an adaptive step), which are then used.
     """
     last_step: int | None = None
     count = 0
@@ -199,7 +210,8 @@ def contact_frames(path: str | Path, index: ContactIndex, dt: float) -> Iterator
         force[k] = f
         dissipated[k] = d
         alpha_max[k] = am
-        yield Frame(count, snap.step * dt, force, dissipated, alpha_max)
+        time = snap.step * dt if snap.time is None else snap.time
+        yield Frame(count, time, force, dissipated, alpha_max)
         count += 1
 
 
@@ -250,7 +262,7 @@ def read_atoms(path: str | Path) -> Iterator[AtomFrame]:
     ValueError
         If the file is not a per-atom dump or a snapshot is truncated.
     """
-    for step, header, columns, data in _snapshots(path, "ATOMS", "ATOMS", "per-atom"):
+    for step, _, header, columns, data in _snapshots(path, "ATOMS", "ATOMS", "per-atom"):
         if not header or not header[0].startswith("ITEM: BOX BOUNDS"):
             raise ValueError(f"{path}: step {step} has no BOX BOUNDS")
         flags = header[0].split()[3:]

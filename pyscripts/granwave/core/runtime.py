@@ -7,6 +7,7 @@ with progress, and pass on its warnings.
 
 from __future__ import annotations
 
+import math
 import os
 import warnings
 from collections.abc import Callable
@@ -60,6 +61,7 @@ def run_input(
     progress: Callable[[int, int], None] | None = None,
     chunks: int = 20,
     comm: Any = None,
+    t_end: float | None = None,
 ) -> int:
     """Run a granwave input in-process, its ``run`` split into chunks for progress output.
 
@@ -85,6 +87,11 @@ def run_input(
     comm : mpi4py communicator, optional
         Run one LAMMPS across its ranks (under ``mpiexec``); every rank must call this.
         Warnings are passed on by rank 0 only, which also writes the log.
+    t_end : float, optional
+        For an adaptive time step (``fix dt/gran_ep``): run until the simulation time reaches
+        ``t_end`` (the last step may pass it by less than one step) instead of ``steps`` steps;
+        ``steps`` is then only the estimate that sizes the chunks and the progress. The pieces
+        give the same trajectory as one run (the fix resets dt at the same steps).
 
     Returns
     -------
@@ -97,19 +104,40 @@ def run_input(
     lmp = new_lammps(args, comm)
     try:
         lmp.file(str(input_file))
-        edges = np.linspace(0, steps, max(1, min(chunks, steps)) + 1).round().astype(int)
-        for k, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
-            if b > a:
-                pre = "yes" if k == 0 else "no"
-                lmp.command(f"run {b - a} start 0 stop {steps} pre {pre} post no")
-            if progress:
-                progress(int(b), steps)
+        if t_end is not None:
+            _run_until(lmp, t_end, steps, progress, chunks)
+        else:
+            edges = np.linspace(0, steps, max(1, min(chunks, steps)) + 1).round().astype(int)
+            for k, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+                if b > a:
+                    pre = "yes" if k == 0 else "no"
+                    lmp.command(f"run {b - a} start 0 stop {steps} pre {pre} post no")
+                if progress:
+                    progress(int(b), steps)
         version = int(lmp.version())
     finally:
         lmp.close()
     if comm is None or comm.Get_rank() == 0:
         pass_on_warnings(log)
     return version
+
+
+def _run_until(lmp: Any, t_end: float, steps: int,
+               progress: Callable[[int, int], None] | None, chunks: int) -> None:
+    """Run until LAMMPS' time reaches ``t_end``, in pieces of about ``steps / chunks`` steps,
+    each no longer than the current dt needs to reach ``t_end``."""
+    piece = max(1, math.ceil(steps / max(1, chunks)))
+    first = True
+    while True:
+        t = float(lmp.get_thermo("time"))
+        if t >= t_end * (1.0 - 1e-12):
+            break
+        dt = float(lmp.get_thermo("dt"))
+        n = max(1, min(piece, math.ceil((t_end - t) / dt)))
+        lmp.command(f"run {n} pre {'yes' if first else 'no'} post no")
+        first = False
+        if progress:
+            progress(min(steps, round(steps * float(lmp.get_thermo("time")) / t_end)), steps)
 
 
 def pass_on_warnings(log: Path) -> None:

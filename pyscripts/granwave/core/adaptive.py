@@ -1,0 +1,55 @@
+"""The adaptive time step (``fix dt/gran_ep``, docs/fix_dt_gran_ep.md): its settings from a target.
+
+The fixed automatic step (:func:`granwave.core.timestep.suggest_timestep`) keeps each error
+term of the rule at or below the target, with ``t_c`` of the stiffest contact at the
+*expected* peak force. The adaptive step applies the same terms to the contact that is stiffest
+*now*: every ``every`` steps ``fix dt/gran_ep`` sets ``dt = fraction * t_c`` with
+``t_c = sqrt(2 m* / k)`` (the rule's ``t_c``) of the stiffest touching contact, and
+``dt <= pulse_fraction * T`` while the pulse lasts, so the fractions are the rule's:
+``fraction = min(sqrt(e/B), e/C [printed PAG], t_c/2 cap)`` and
+``pulse_fraction = min(sqrt(e/A), T/4 cap)``. The constants are read from
+:mod:`granwave.core.timestep` at call time, so a refit of the rule carries over.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from granwave.core import timestep
+from granwave.core.timestep import ImpactLoad
+
+# the target the adaptive step aims at when a scene gives none
+DEFAULT_TARGET_ERROR = 1e-3
+# steps between resets of dt, and the largest growth of dt per reset (fix dt/gran_ep grow)
+EVERY = 10
+GROW = 1.1
+
+
+@dataclass(frozen=True)
+class AdaptiveStep:
+    """Settings of ``fix dt/gran_ep``: ``every``, ``fraction`` (of t_c), ``pulse_fraction``
+    (of T) and ``grow``."""
+
+    every: int
+    fraction: float
+    pulse_fraction: float
+    grow: float = GROW
+
+    def variables(self) -> dict[str, str]:
+        """The ``-var`` settings of the granwave inputs that switch it on."""
+        return {"adaptive": "1", "adapt_every": str(self.every),
+                "adapt_fraction": repr(self.fraction),
+                "adapt_pulse": repr(self.pulse_fraction), "adapt_grow": repr(self.grow)}
+
+
+def adaptive_step(load: ImpactLoad, target_error: float | None = None) -> AdaptiveStep:
+    """The adaptive step's settings for a target relative peak-force error (default 1e-3)."""
+    e = DEFAULT_TARGET_ERROR if target_error is None else target_error
+    if not 0 < e < 1:
+        raise ValueError(f"target_error must be in (0, 1), got {e}")
+    fraction = min(math.sqrt(e / timestep.B), timestep.MAX_FRACTION_TC)
+    if load.printed_pag:
+        fraction = min(fraction, e / timestep.C)
+    pulse = min(math.sqrt(e / timestep.A), timestep.MAX_FRACTION_T)
+    return AdaptiveStep(EVERY, fraction, pulse)
