@@ -11,6 +11,7 @@
 #include "modify.h"
 #include "output.h"
 #include "pair.h"
+#include "timer.h"
 #include "update.h"
 
 #include <algorithm>
@@ -24,20 +25,21 @@ static constexpr double DEFAULT_GROW = 1.1;
 
 /* ----------------------------------------------------------------------
    args: ID group dt/gran_ep N fraction [pulse T Tfraction] [min dtmin]
-         [max dtmax] [grow g]
+         [max dtmax] [grow g] [end t_end]
 ------------------------------------------------------------------------- */
 
 FixDtGranEP::FixDtGranEP(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), fraction(0.0), pulse_t(0.0), pulse_fraction(0.0), dtmin(0.0),
-    dtmax(0.0), grow(DEFAULT_GROW), omega_max(nullptr), tc_last(0.0), resets(0)
+    dtmax(0.0), grow(DEFAULT_GROW), every(1), t_stop(0.0), omega_max(nullptr), tc_last(0.0),
+    resets(0)
 {
   if (narg < 5)
     error->all(FLERR,
                "Fix dt/gran_ep expects: ID group dt/gran_ep N fraction [pulse T Tfraction] "
-               "[min dtmin] [max dtmax] [grow g], got {} values",
+               "[min dtmin] [max dtmax] [grow g] [end t_end], got {} values",
                narg - 3);
-  nevery = utils::inumeric(FLERR, arg[3], false, lmp);
-  if (nevery < 1) error->all(FLERR, "Fix dt/gran_ep: N must be an integer >= 1, got {}", arg[3]);
+  every = utils::inumeric(FLERR, arg[3], false, lmp);
+  if (every < 1) error->all(FLERR, "Fix dt/gran_ep: N must be an integer >= 1, got {}", arg[3]);
   fraction = utils::numeric(FLERR, arg[4], false, lmp);
   if (!(fraction > 0.0 && fraction <= 1.0))
     error->all(FLERR,
@@ -57,6 +59,10 @@ FixDtGranEP::FixDtGranEP(LAMMPS *lmp, int narg, char **arg) :
         error->all(FLERR, "Fix dt/gran_ep: pulse Tfraction must be in (0, 1], got {}",
                    arg[iarg + 2]);
       iarg += 3;
+    } else if (key == "end") {
+      if (iarg + 1 >= narg) error->all(FLERR, "Fix dt/gran_ep keyword end needs a value");
+      t_stop = parse_positive("end", arg[iarg + 1]);
+      iarg += 2;
     } else if (key == "min" || key == "max" || key == "grow") {
       if (iarg + 1 >= narg) error->all(FLERR, "Fix dt/gran_ep keyword {} needs a value", key);
       const double value = parse_positive(key.c_str(), arg[iarg + 1]);
@@ -67,13 +73,15 @@ FixDtGranEP::FixDtGranEP(LAMMPS *lmp, int narg, char **arg) :
       else grow = value;
       iarg += 2;
     } else {
-      error->all(FLERR, "Unknown fix dt/gran_ep keyword {}: expected pulse, min, max or grow",
+      error->all(FLERR, "Unknown fix dt/gran_ep keyword {}: expected pulse, min, max, grow or end",
                  key);
     }
   }
   if (dtmin > 0.0 && dtmax > 0.0 && dtmin > dtmax)
     error->all(FLERR, "Fix dt/gran_ep: min {} must not exceed max {}", dtmin, dtmax);
 
+  // with end, called every step to stop the run in time; dt still changes every N steps
+  nevery = (t_stop > 0.0) ? 1 : every;
   scalar_flag = 1;
   vector_flag = 1;
   size_vector = 2;
@@ -96,7 +104,7 @@ double FixDtGranEP::parse_positive(const char *keyword, const char *value)
 
 int FixDtGranEP::setmask()
 {
-  return FixConst::END_OF_STEP;
+  return FixConst::END_OF_STEP | FixConst::POST_RUN;
 }
 
 /* ----------------------------------------------------------------------
@@ -141,14 +149,28 @@ void FixDtGranEP::init()
 
 void FixDtGranEP::setup(int /*vflag*/)
 {
-  if (update->ntimestep % nevery == 0) adapt();
+  if (update->ntimestep % every == 0) adapt();
+  if (t_stop > 0.0 && update->atime + (update->ntimestep - update->atimestep) * update->dt >= t_stop)
+    timer->force_timeout();
+}
+
+/* ----------------------------------------------------------------------
+   every N steps a new dt; with end, stop the run at the first step whose
+   time reaches t_end (as fix halt does: a forced timeout, undone in post_run)
+------------------------------------------------------------------------- */
+
+void FixDtGranEP::end_of_step()
+{
+  if (update->ntimestep % every == 0) adapt();
+  if (t_stop > 0.0 && update->atime + (update->ntimestep - update->atimestep) * update->dt >= t_stop)
+    timer->force_timeout();
 }
 
 /* ---------------------------------------------------------------------- */
 
-void FixDtGranEP::end_of_step()
+void FixDtGranEP::post_run()
 {
-  adapt();
+  if (t_stop > 0.0) timer->reset_timeout();
 }
 
 /* ----------------------------------------------------------------------

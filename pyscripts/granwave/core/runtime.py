@@ -88,10 +88,10 @@ def run_input(
         Run one LAMMPS across its ranks (under ``mpiexec``); every rank must call this.
         Warnings are passed on by rank 0 only, which also writes the log.
     t_end : float, optional
-        For an adaptive time step (``fix dt/gran_ep``): run until the simulation time reaches
-        ``t_end`` (the last step may pass it by less than one step) instead of ``steps`` steps;
-        ``steps`` is then only the estimate that sizes the chunks and the progress. The pieces
-        give the same trajectory as one run (the fix resets dt at the same steps).
+        For an adaptive time step (``fix dt/gran_ep ... end t_end`` in the input): run until
+        the simulation time reaches ``t_end`` (at the first step that does; the fix ends the
+        pieces there) instead of ``steps`` steps; ``steps`` is then only the estimate that
+        sizes the pieces and the progress. The pieces give the same trajectory as one run.
 
     Returns
     -------
@@ -124,20 +124,24 @@ def run_input(
 
 def _run_until(lmp: Any, t_end: float, steps: int,
                progress: Callable[[int, int], None] | None, chunks: int) -> None:
-    """Run until LAMMPS' time reaches ``t_end``, in pieces of about ``steps / chunks`` steps,
-    each no longer than the current dt needs to reach ``t_end``."""
+    """Run in pieces of about ``steps / chunks`` steps until LAMMPS' time reaches ``t_end``.
+
+    The input's ``fix dt/gran_ep ... end t_end`` ends a run at the first step whose time
+    reaches ``t_end``, so the steps taken do not depend on the pieces.
+    """
     piece = max(1, math.ceil(steps / max(1, chunks)))
     first = True
-    while True:
-        t = float(lmp.get_thermo("time"))
-        if t >= t_end * (1.0 - 1e-12):
-            break
-        dt = float(lmp.get_thermo("dt"))
-        n = max(1, min(piece, math.ceil((t_end - t) / dt)))
-        lmp.command(f"run {n} pre {'yes' if first else 'no'} post no")
+    while float(lmp.get_thermo("time")) < t_end:
+        before = int(lmp.get_thermo("step"))
+        lmp.command(f"run {piece} pre {'yes' if first else 'no'} post no")
         first = False
+        if int(lmp.get_thermo("step")) == before:
+            raise RuntimeError(f"the run stopped at time {lmp.get_thermo('time')} before "
+                               f"t_end = {t_end}: does the input end it (fix dt/gran_ep end)?")
         if progress:
             progress(min(steps, round(steps * float(lmp.get_thermo("time")) / t_end)), steps)
+    # a run ended by the fix skips the output of its last step: a run of 0 steps writes it
+    lmp.command("run 0 post no")
 
 
 def pass_on_warnings(log: Path) -> None:
