@@ -124,6 +124,10 @@ def _parser() -> argparse.ArgumentParser:
                                    "arrival per contact, energy balance) and, with --figures, "
                                    "force history, x-t map and peak-force figures.")
     _add_scene_options(p)
+    p.add_argument("--adaptive", action="store_true",
+                   help="adapt the time step during the run (fix dt/gran_ep) from the stiffest "
+                        "contact and the pulse, for a 1e-3 peak-force error; --dt is the "
+                        "first step")
     load = p.add_mutually_exclusive_group()
     load.add_argument("--P", type=_positive_float, default=None,
                       help="pulse amplitude (N); default 20e3 unless --impulse is given")
@@ -230,6 +234,10 @@ def _add_packing_parser(sub: Any) -> None:
                       help="largest relative peak-force error wanted; sets the time step")
     p.add_argument("--t-end", metavar="S", type=_positive_float, required=True,
                    help="simulated time (s)")
+    p.add_argument("--adaptive", action="store_true",
+                   help="adapt the time step during the run (fix dt/gran_ep) from the stiffest "
+                        "contact and the pulse, for --target-error (default 1e-3); --dt or "
+                        "the rule's step is the first step; needs --atoms-every 0")
     p.add_argument("--sample-every", metavar="N", type=_positive_int, default=20,
                    help="steps between per-contact samples")
     p.add_argument("--atoms-every", metavar="N", type=int, default=0,
@@ -266,7 +274,7 @@ def _packing(args: argparse.Namespace) -> int:
             load=args.load, P=args.P, T=args.T, v=args.v, direction=args.direction,
             model=args.model, pag_form=args.pag_form, dt=args.dt,
             target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,
-            atoms_every=args.atoms_every)
+            atoms_every=args.atoms_every, adaptive=args.adaptive)
         scene = scene.with_(thermo_every=max(1, scene.steps // 200))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
@@ -303,7 +311,7 @@ def _chain(args: argparse.Namespace) -> int:
         scene = ChainScene(n_beads=args.beads, model=args.model, pag_form=args.pag_form,
                            dt=args.dt, t_end=args.t_end, sample_every=args.sample_every,
                            thermo_every=max(1, round(args.t_end / args.dt / 200)), T=args.T,
-                           **load)
+                           adaptive=args.adaptive, **load)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     start = time.perf_counter()
@@ -325,7 +333,8 @@ def _chain(args: argparse.Namespace) -> int:
     }
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
-    print(f"granwave chain: {scene.n_beads} beads, {scene.steps} steps in {wall:.1f} s; the wave "
+    steps = round(result.thermo["Step"][-1])    # scene.steps, or what an adaptive run took
+    print(f"granwave chain: {scene.n_beads} beads, {steps} steps in {wall:.1f} s; the wave "
           f"reached {summary['contacts_reached']} contacts; work {summary['work_J']:.4g} J, "
           f"dissipated {summary['total_dissipated_J']:.4g} J")
     print(f"  wrote {args.out / 'summary.json'}")

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from granwave.core.adaptive import adaptive_step
+from granwave.core.adaptive import AdaptiveStep, adaptive_step
 from granwave.core.law import check_names
 from granwave.core.material import Material
 from granwave.core.scene import SceneData
@@ -154,6 +154,11 @@ class ChainScene(SceneData):
         """Number of time steps of the run (with ``adaptive``, the estimate at the first dt)."""
         return round(self.t_end / self.dt)
 
+    def adaptive_settings(self) -> AdaptiveStep:
+        """Settings of ``fix dt/gran_ep`` for this scene's target (used when ``adaptive``)."""
+        printed = self.model == "pag" and self.pag_form == "printed"
+        return adaptive_step(printed, self.target_error)
+
     def radii(self) -> list[float]:
         """Radius of every bead, bead 1 first (m)."""
         r2 = self.radius if self.radius2 is None else self.radius2
@@ -182,7 +187,7 @@ class ChainScene(SceneData):
         }
         settings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
         if self.adaptive:
-            settings.update(adaptive_step(self.impact_load(), self.target_error).variables())
+            settings.update(self.adaptive_settings().variables())
         return settings
 
     def key_data(self) -> dict[str, Any]:
@@ -197,10 +202,7 @@ class ChainScene(SceneData):
         data = self.to_dict()
         data["P"] = float(f"{self.amplitude:.12g}")
         if self.adaptive:
-            data["adaptive"] = adaptive_step(self.impact_load(),
-                                             self.target_error).variables()
-        else:
-            data.pop("adaptive")
+            data["adaptive"] = self.adaptive_settings().variables()
         for unused in ("impulse", "target_error"):
             data.pop(unused)
         if self.profile == "alternating":

@@ -17,7 +17,6 @@ import math
 from dataclasses import dataclass
 
 from granwave.core import timestep
-from granwave.core.timestep import ImpactLoad
 
 # the target the adaptive step aims at when a scene gives none
 DEFAULT_TARGET_ERROR = 1e-3
@@ -43,13 +42,15 @@ class AdaptiveStep:
                 "adapt_pulse": repr(self.pulse_fraction), "adapt_grow": repr(self.grow)}
 
 
-def adaptive_step(load: ImpactLoad, target_error: float | None = None) -> AdaptiveStep:
-    """The adaptive step's settings for a target relative peak-force error (default 1e-3)."""
+def adaptive_step(printed_pag: bool, target_error: float | None = None) -> AdaptiveStep:
+    """The adaptive step's settings for a target relative peak-force error (default 1e-3);
+    ``printed_pag``: the law is the printed PAG form (whose force jumps add the rule's C
+    term)."""
     e = DEFAULT_TARGET_ERROR if target_error is None else target_error
     if not 0 < e < 1:
         raise ValueError(f"target_error must be in (0, 1), got {e}")
     fraction = min(math.sqrt(e / timestep.B), timestep.MAX_FRACTION_TC)
-    if load.printed_pag:
+    if printed_pag:
         fraction = min(fraction, e / timestep.C)
     pulse = min(math.sqrt(e / timestep.A), timestep.MAX_FRACTION_T)
     return AdaptiveStep(EVERY, fraction, pulse)

@@ -26,8 +26,15 @@ class SceneData:
         return self.material.law(self.model, self.pag_form)
 
     def to_dict(self) -> dict[str, Any]:
-        """All parameters, as plain data (for storing with results)."""
-        return asdict(self)  # type: ignore[call-overload]
+        """All parameters, as plain data (for storing with results).
+
+        ``adaptive`` (the adaptive step) is left out when False, its default, so that what a
+        fixed-step scene stores is what it stored before the option existed.
+        """
+        data = asdict(self)  # type: ignore[call-overload]
+        if data.get("adaptive") is False:
+            del data["adaptive"]
+        return data
 
     @classmethod
     def from_dict(cls: type[S], data: dict[str, Any]) -> S:

@@ -80,7 +80,7 @@ def run_packing(
     start = time.perf_counter()
     version = run_input(input_path("packing.in"), scene.variables(str(work), packing),
                         scene.steps, work / "log.lammps", progress if rank == 0 else None,
-                        chunks, comm)
+                        chunks, comm, t_end=scene.t_end if scene.adaptive else None)
     wall = time.perf_counter() - start
     if rank != 0:
         return None

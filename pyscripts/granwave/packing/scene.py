@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from granwave.core.adaptive import adaptive_step
 from granwave.core.law import check_names
 from granwave.core.material import Material
 from granwave.core.scene import SceneData
@@ -73,6 +74,10 @@ class PackingScene(SceneData):
         Steps between per-atom dumps (0: none).
     thermo_every : int
         Steps between energy samples.
+    adaptive : bool
+        Adapt the time step during the run (``fix dt/gran_ep``, docs/fix_dt_gran_ep.md), as
+        :class:`granwave.chain.ChainScene` does: ``dt`` is the first step, the run lasts until
+        ``t_end``, :attr:`steps` is the estimate ``t_end / dt``; needs ``atoms_every = 0``.
     """
 
     lattice: str = "hex"
@@ -97,6 +102,7 @@ class PackingScene(SceneData):
     sample_every: int = 20
     atoms_every: int = 0
     thermo_every: int = 1000
+    adaptive: bool = False
 
     def __post_init__(self) -> None:
         if self.lattice not in LATTICES:
@@ -160,6 +166,12 @@ class PackingScene(SceneData):
             raise ValueError(f"time step dt must be > 0, got {self.dt}")
         if not self.t_end > self.dt:
             raise ValueError(f"t_end must exceed dt, got t_end = {self.t_end}, dt = {self.dt}")
+        if not isinstance(self.adaptive, bool):
+            raise ValueError(f"adaptive must be True or False, got {self.adaptive!r}")
+        if self.adaptive and self.atoms_every > 0:
+            raise ValueError(f"atoms_every = {self.atoms_every} with adaptive: the per-atom "
+                             "analyses take times from the step, which an adaptive step does "
+                             "not allow; use atoms_every = 0 (the per-contact dump has its times)")
         for name, low in (("sample_every", 1), ("atoms_every", 0), ("thermo_every", 1)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
@@ -203,6 +215,9 @@ class PackingScene(SceneData):
             "dump_every": self.sample_every, "atoms_every": self.atoms_every, "out": out,
         }
         strings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+        if self.adaptive:
+            printed = self.model == "pag" and self.pag_form == "printed"
+            strings.update(adaptive_step(printed, self.target_error).variables())
         return {**strings, **loading}
 
     @property
