@@ -274,3 +274,51 @@ def test_scene_off_is_unchanged() -> None:
     assert float(on.key_data()["adaptive"]["adapt_fraction"]) == pytest.approx(math.sqrt(1e-3))
     with pytest.raises(ValueError, match="adaptive must be True or False, got 1"):
         ChainScene(adaptive=1)  # type: ignore[arg-type]
+
+
+# --- packings and the command line -------------------------------------------------------
+
+
+def test_packing_adaptive(tmp_path: Path) -> None:
+    """A hexagonal packing hit on one bead: the adaptive run reaches t_end in fewer steps than
+    the fixed one, with dt changing, and closes its energy balance as tightly (measured on
+    the default 9 x 9 packing, 100 us: fixed 1.2e-4, adaptive 1.4e-4)."""
+    from granwave.packing import PackingScene, run_packing  # noqa: PLC0415
+
+    scene = PackingScene(across=7, rows=7, target_error=1e-3, t_end=60e-6, thermo_every=10)
+    fixed = run_packing(scene, tmp_path / "fixed")
+    adaptive = run_packing(scene.with_(adaptive=True), tmp_path / "adaptive")
+    assert fixed is not None and adaptive is not None
+    th = adaptive.thermo
+    assert scene.t_end <= th["Time"][-1] < scene.t_end + th["Dt"][-1]
+    assert len(set(th["Dt"])) > 3
+    assert th["Step"][-1] < fixed.thermo["Step"][-1]
+
+    def closure(t: dict[str, list[float]]) -> float:
+        return float(np.max(np.abs(t["v_balance"])) / t["v_work"][-1])
+
+    assert closure(th) < 2.0 * closure(fixed.thermo)
+
+
+def test_packing_adaptive_refuses_atom_dumps() -> None:
+    from granwave.packing import PackingScene  # noqa: PLC0415
+
+    with pytest.raises(ValueError, match="atoms_every = 5 with adaptive"):
+        PackingScene(adaptive=True, atoms_every=5)
+
+
+def test_cli_chain_adaptive(tmp_path: Path) -> None:
+    import json  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+
+    from tests.conftest import BIN  # noqa: PLC0415
+
+    out = tmp_path / "chain"
+    proc = subprocess.run([str(BIN / "granwave"), "chain", "--adaptive", "--beads", "20",
+                           "--t-end", "60e-6", "--dt", "50e-9", "--sample-every", "5",
+                           "--out", str(out)],
+                          capture_output=True, text=True, timeout=120, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scene"]["adaptive"] is True
+    assert summary["energy_closure_error_over_work"] < 1e-3
