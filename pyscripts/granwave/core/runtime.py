@@ -7,6 +7,7 @@ with progress, and pass on its warnings.
 
 from __future__ import annotations
 
+import math
 import os
 import warnings
 from collections.abc import Callable
@@ -60,6 +61,7 @@ def run_input(
     progress: Callable[[int, int], None] | None = None,
     chunks: int = 20,
     comm: Any = None,
+    t_end: float | None = None,
 ) -> int:
     """Run a granwave input in-process, its ``run`` split into chunks for progress output.
 
@@ -85,6 +87,11 @@ def run_input(
     comm : mpi4py communicator, optional
         Run one LAMMPS across its ranks (under ``mpiexec``); every rank must call this.
         Warnings are passed on by rank 0 only, which also writes the log.
+    t_end : float, optional
+        For an adaptive time step (``fix dt/gran_ep ... end t_end`` in the input): run until
+        the simulation time reaches ``t_end`` (at the first step that does; the fix ends the
+        pieces there) instead of ``steps`` steps; ``steps`` is then only the estimate that
+        sizes the pieces and the progress. The pieces give the same trajectory as one run.
 
     Returns
     -------
@@ -97,19 +104,44 @@ def run_input(
     lmp = new_lammps(args, comm)
     try:
         lmp.file(str(input_file))
-        edges = np.linspace(0, steps, max(1, min(chunks, steps)) + 1).round().astype(int)
-        for k, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
-            if b > a:
-                pre = "yes" if k == 0 else "no"
-                lmp.command(f"run {b - a} start 0 stop {steps} pre {pre} post no")
-            if progress:
-                progress(int(b), steps)
+        if t_end is not None:
+            _run_until(lmp, t_end, steps, progress, chunks)
+        else:
+            edges = np.linspace(0, steps, max(1, min(chunks, steps)) + 1).round().astype(int)
+            for k, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+                if b > a:
+                    pre = "yes" if k == 0 else "no"
+                    lmp.command(f"run {b - a} start 0 stop {steps} pre {pre} post no")
+                if progress:
+                    progress(int(b), steps)
         version = int(lmp.version())
     finally:
         lmp.close()
     if comm is None or comm.Get_rank() == 0:
         pass_on_warnings(log)
     return version
+
+
+def _run_until(lmp: Any, t_end: float, steps: int,
+               progress: Callable[[int, int], None] | None, chunks: int) -> None:
+    """Run in pieces of about ``steps / chunks`` steps until LAMMPS' time reaches ``t_end``.
+
+    The input's ``fix dt/gran_ep ... end t_end`` ends a run at the first step whose time
+    reaches ``t_end``, so the steps taken do not depend on the pieces.
+    """
+    piece = max(1, math.ceil(steps / max(1, chunks)))
+    first = True
+    while float(lmp.get_thermo("time")) < t_end:
+        before = int(lmp.get_thermo("step"))
+        lmp.command(f"run {piece} pre {'yes' if first else 'no'} post no")
+        first = False
+        if int(lmp.get_thermo("step")) == before:
+            raise RuntimeError(f"the run stopped at time {lmp.get_thermo('time')} before "
+                               f"t_end = {t_end}: does the input end it (fix dt/gran_ep end)?")
+        if progress:
+            progress(min(steps, round(steps * float(lmp.get_thermo("time")) / t_end)), steps)
+    # a run ended by the fix skips the output of its last step: a run of 0 steps writes it
+    lmp.command("run 0 post no")
 
 
 def pass_on_warnings(log: Path) -> None:
