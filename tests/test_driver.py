@@ -118,3 +118,27 @@ def test_lammps_warnings_reach_python(tmp_path: Path) -> None:
                        sample_every=5, thermo_every=10)
     with pytest.warns(RuntimeWarning, match="LAMMPS WARNING: Pair gran/ep: the contact"):
         driver.run_scene(scene, tmp_path)
+
+
+def test_rule_steps_are_not_flagged(tmp_path: Path) -> None:
+    """At the step the rule chose for target_error, neither the scene nor LAMMPS' fix halfsine
+    warns about a coarsely resolved pulse (the rule accounted for it); at the same step given
+    as dt, both do."""
+    import warnings as w  # noqa: PLC0415
+
+    with w.catch_warnings(record=True) as caught:
+        w.simplefilter("always")
+        auto = ChainScene(n_beads=10, P=500e3, T=0.2e-6, target_error=1e-3, t_end=5e-6,
+                          sample_every=5)
+        driver.run_scene(auto, tmp_path / "auto")
+    assert auto.T / auto.dt < 20                                     # few steps per pulse
+    flagged = [str(c.message) for c in caught if "resolves the pulse" in str(c.message)
+               or "Fix halfsine: the pulse lasts" in str(c.message)]
+    assert not flagged
+    # (the energy tally's own warning at 1.8 steps per pulse stays: it is true)
+    assert any("work tally" in str(c.message) for c in caught)
+    with pytest.warns(UserWarning, match="for a chosen peak-force accuracy give target_error"):
+        given = ChainScene(n_beads=10, P=500e3, T=0.2e-6, dt=auto.dt, t_end=5e-6,
+                           sample_every=5)
+    with pytest.warns(RuntimeWarning, match="Fix halfsine: the pulse lasts"):
+        driver.run_scene(given, tmp_path / "given")

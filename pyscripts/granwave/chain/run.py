@@ -21,6 +21,9 @@ from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
 from granwave.core.streaming import analyse_contacts
 
+# fix halfsine's warning about a pulse resolved by fewer than 20 steps
+PULSE_STEPS_WARNING = r"Fix halfsine: the pulse lasts .* time steps"
+
 # contacts whose whole force history a result keeps (for figures), by default
 WINDOW_CONTACTS = 200
 
@@ -57,9 +60,12 @@ def run_scene(
         raise ValueError("run_scene needs per-contact samples: sample_every must be >= 1")
     work = Path(workdir)
     work.mkdir(parents=True, exist_ok=True)
+    # at a step the rule chose for target_error, fix halfsine's "fewer than 20 steps per
+    # pulse" warning does not apply: the rule has accounted for the pulse's shape
+    quiet = (PULSE_STEPS_WARNING,) if scene.target_error is not None else ()
     version = run_input(input_path("chain.in"), scene.variables(str(work)), scene.steps,
                         work / "log.lammps", progress, chunks,
-                        t_end=scene.t_end if scene.adaptive else None)
+                        t_end=scene.t_end if scene.adaptive else None, quiet=quiet)
     return _collect(scene, work, version, window_contacts)
 
 

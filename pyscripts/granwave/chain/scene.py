@@ -121,11 +121,13 @@ class ChainScene(SceneData):
             raise ValueError(f"time step dt must be > 0, got {self.dt}")
         if not self.t_end > self.dt:
             raise ValueError(f"t_end must exceed dt, got t_end = {self.t_end}, dt = {self.dt}")
-        if self.T / self.dt < MIN_PULSE_STEPS:
+        if self.target_error is None and self.T / self.dt < MIN_PULSE_STEPS:
+            # (at a step the rule chose for target_error the pulse's shape is accounted for)
             warnings.warn(
                 f"the time step dt = {self.dt} s resolves the pulse T = {self.T} s with only "
                 f"{self.T / self.dt:.3g} steps (fewer than {MIN_PULSE_STEPS:.0f}): its impulse "
-                "is applied exactly, but its shape coarsely; use a smaller dt or target_error",
+                "is applied exactly, but its shape coarsely; for a chosen peak-force accuracy "
+                "give target_error instead of dt (docs/accuracy.md)",
                 stacklevel=3,
             )
         if not isinstance(self.adaptive, bool):

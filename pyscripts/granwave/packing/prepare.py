@@ -17,13 +17,12 @@ from __future__ import annotations
 import math
 import re
 import time
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from granwave.core.plugin import input_path
-from granwave.core.runtime import new_lammps
+from granwave.core.runtime import new_lammps, pass_on_warnings
 
 if TYPE_CHECKING:
     from granwave.packing.scene import PackingScene
@@ -202,7 +201,7 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path, comm: Any) -> Prep
         lmp.close()
     wall = time.perf_counter() - start
     text = log.read_text()
-    _pass_on_warnings(text)
+    pass_on_warnings(log, (_FIRE_WARNING.pattern,))     # FIRE's step warning is expected
     found = _REPORT.search(text)
     if failure or not path.is_file() or found is None:
         said = [ln for ln in text.splitlines() if ln.startswith("granwave packing_prepare.in")]
@@ -213,10 +212,3 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path, comm: Any) -> Prep
                        smallest_alpha_y(scene), wall)
 
 
-def _pass_on_warnings(text: str) -> None:
-    """LAMMPS warnings of the preparation as Python warnings, but FIRE's step warning."""
-    seen: set[str] = set()
-    for line in text.splitlines():
-        if line.startswith("WARNING:") and line not in seen and not _FIRE_WARNING.search(line):
-            seen.add(line)
-            warnings.warn(f"LAMMPS {line}", RuntimeWarning, stacklevel=4)
