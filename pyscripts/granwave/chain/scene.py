@@ -116,11 +116,7 @@ class ChainScene(SceneData):
                     f"{implied} N s, not impulse = {self.impulse} N s; give P or impulse"
                 )
         object.__setattr__(self, "dt", resolve_timestep(self.dt, self.target_error,
-                                                        self.impact_load))
-        if not self.dt > 0:
-            raise ValueError(f"time step dt must be > 0, got {self.dt}")
-        if not self.t_end > self.dt:
-            raise ValueError(f"t_end must exceed dt, got t_end = {self.t_end}, dt = {self.dt}")
+                                                        self.impact_load, self.t_end))
         if self.target_error is None and self.T / self.dt < MIN_PULSE_STEPS:
             # (at a step the rule chose for target_error the pulse's shape is accounted for)
             warnings.warn(

@@ -257,7 +257,7 @@ def expected_error(load: ImpactLoad, dt: float,
 
 
 def resolve_timestep(dt: float | None, target_error: float | None,
-                     load: Callable[[], ImpactLoad]) -> float:
+                     load: Callable[[], ImpactLoad], t_end: float | None = None) -> float:
     """The time step of a scene: ``dt``, the rule's step for ``target_error``, or the default.
 
     Both may be given only if they agree (the rule's step is reproducible, so a scene stored
@@ -266,8 +266,19 @@ def resolve_timestep(dt: float | None, target_error: float | None,
     Raises
     ------
     ValueError
-        If ``dt`` contradicts the step ``target_error`` asks for.
+        If ``dt`` contradicts the step ``target_error`` asks for, is not > 0, or is not below
+        the scene's ``t_end``.
     """
+    step = _resolved(dt, target_error, load)
+    if not step > 0:
+        raise ValueError(f"time step dt must be > 0, got {step}")
+    if t_end is not None and not t_end > step:
+        raise ValueError(f"t_end must exceed dt, got t_end = {t_end}, dt = {step}")
+    return step
+
+
+def _resolved(dt: float | None, target_error: float | None,
+              load: Callable[[], ImpactLoad]) -> float:
     if target_error is None:
         return DEFAULT_TIMESTEP if dt is None else dt
     impact = load()
@@ -279,7 +290,7 @@ def resolve_timestep(dt: float | None, target_error: float | None,
             f"but spreads the pulse T = {impact.T:.4g} s over {impact.T / suggested:.3g} steps: "
             "fix halfsine's work tally, and so the energy balance, is then off by about "
             f"{WORK_TALLY * (suggested / impact.T) ** 4:.1e} of the work; dt = {work_dt:.4g} s "
-            "would keep it within the target", stacklevel=4)
+            "would keep it within the target", stacklevel=5)
     if dt is not None and dt != suggested:
         raise ValueError(f"contradictory time step: dt = {dt} s, but target_error = "
                          f"{target_error} asks for dt = {suggested} s; give one of them")

@@ -161,11 +161,7 @@ class PackingScene(SceneData):
             raise ValueError("target_error needs a pulse load for now (the rule for a striker "
                              "comes with issue 9); give dt")
         object.__setattr__(self, "dt", resolve_timestep(self.dt, self.target_error,
-                                                        self.impact_load))
-        if not self.dt > 0:
-            raise ValueError(f"time step dt must be > 0, got {self.dt}")
-        if not self.t_end > self.dt:
-            raise ValueError(f"t_end must exceed dt, got t_end = {self.t_end}, dt = {self.dt}")
+                                                        self.impact_load, self.t_end))
         if not isinstance(self.adaptive, bool):
             raise ValueError(f"adaptive must be True or False, got {self.adaptive!r}")
         if self.adaptive and self.atoms_every > 0:
