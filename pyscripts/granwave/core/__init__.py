@@ -7,6 +7,7 @@ entry point), :mod:`~granwave.core.law` (the C++ contact law through ctypes),
 warnings), :mod:`~granwave.core.dumps` and :mod:`~granwave.core.logs` (the one dump reader and
 the one log reader), :mod:`~granwave.core.contacts` (per-contact results),
 :mod:`~granwave.core.streaming` (frame-by-frame analysis of dumps), :mod:`~granwave.core.fits`,
-:mod:`~granwave.core.store` (the sweep store) and :mod:`~granwave.core.timestep` (the
-automatic time step). Nothing here imports a scene; importing this package has no side effects.
+:mod:`~granwave.core.store` (the sweep store), :mod:`~granwave.core.timestep` (the
+automatic time step), :mod:`~granwave.core.adaptive` (the adaptive step's settings) and
+:mod:`~granwave.core.scene` (what the scene classes share). Nothing here imports a scene; importing this package has no side effects.
 """
