@@ -9,5 +9,6 @@ the one log reader), :mod:`~granwave.core.contacts` (per-contact results),
 :mod:`~granwave.core.streaming` (frame-by-frame analysis of dumps), :mod:`~granwave.core.fits`,
 :mod:`~granwave.core.store` (the sweep store), :mod:`~granwave.core.timestep` (the
 automatic time step), :mod:`~granwave.core.adaptive` (the adaptive step's settings) and
-:mod:`~granwave.core.scene` (what the scene classes share). Nothing here imports a scene; importing this package has no side effects.
+:mod:`~granwave.core.scene` (what the scene classes share). Nothing here imports a scene;
+importing this package has no side effects.
 """
