@@ -134,7 +134,7 @@ def test_run_writes_the_files(tmp_path: Path) -> None:
         ({"load": "row", "direction": 45.0}, r"a row load pushes along \+y"),
         ({"P": -1.0}, "pulse amplitude P must be > 0"),
         ({"dt": 1e-9, "target_error": 1e-3}, "contradictory time step"),
-        ({"load": "striker", "v": 1.0, "target_error": 1e-3}, "target_error needs a pulse"),
+        ({"load": "striker", "v": 1e4, "target_error": 1e-3}, "beyond the law's range"),
         ({"sample_every": 0}, "sample_every must be an integer >= 1"),
         ({"model": "hooke"}, "unknown model 'hooke'"),
     ],

@@ -99,7 +99,10 @@ class ImpactLoad:
         Radii of the two beads of each contact the wave crosses (m); row 0 is the contact next
         to the load.
     P, T : float
-        Pulse amplitude (N) and duration (s).
+        Pulse amplitude (N) and duration (s); both 0 for a striker.
+    speed : float, optional
+        For a striker: its speed (m/s) against the bead it hits; row 0 of ``pairs`` is then
+        (striker radius, target radius), and ``P`` and ``T`` are 0.
     """
 
     law: ContactLaw
@@ -107,6 +110,21 @@ class ImpactLoad:
     pairs: NDArray[np.float64]
     P: float
     T: float
+    speed: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.speed is None:
+            if not (self.P > 0 and self.T > 0):
+                raise ValueError(f"a pulse load needs P > 0 and T > 0, got P = {self.P}, "
+                                 f"T = {self.T}")
+        elif not (self.speed > 0 and self.P == 0 and self.T == 0):
+            raise ValueError(f"a striker load needs speed > 0 and P = T = 0, got speed = "
+                             f"{self.speed}, P = {self.P}, T = {self.T}")
+
+    @property
+    def pulse(self) -> bool:
+        """Whether the load is a pulse (else a striker)."""
+        return self.speed is None
 
     @property
     def printed_pag(self) -> bool:
@@ -152,9 +170,10 @@ def contact_stiffness(law: ContactLaw, rstar: float, force: float) -> float:
 def expected_peak_force(load: ImpactLoad) -> float:
     """Estimate of the largest contact force, at contact 1 (N).
 
-    The pulse gives bead 1 the impulse I = 2 P T / pi; if bead 1 then hit bead 2 as a free
-    two-bead collision, the contact would load until its loading work equals the kinetic
-    energy of the relative motion, ``I^2 / (2 m_1) * m_2 / (m_1 + m_2)``. The force there
+    The pulse gives bead 1 the impulse I = 2 P T / pi, so the speed I / m_1 (a striker has
+    its own speed v); if bead 1 then hit bead 2 as a free two-bead collision, the contact would
+    load until its loading work equals the kinetic energy of the relative motion,
+    ``v^2 / 2 * m_1 m_2 / (m_1 + m_2)``. The force there
     (7010 N for the paper's 20 kN / 10 us pulse, 3408 N for 500 kN / 0.2 us, against 6965 N
     and 3444 N in the chain) is the estimate, capped at ``P`` (a slow pulse pushes the chain
     quasi-statically and no contact carries much more than the applied force).
@@ -163,17 +182,20 @@ def expected_peak_force(load: ImpactLoad) -> float:
     r = np.asarray(load.pairs[0], dtype=float)
     m1, m2 = load.material.bead_mass(r)
     rstar = float(reduced(r[0], r[1]))
-    p = load.P
-    impulse = 2.0 * p * load.T / math.pi
-    energy = 0.5 * impulse**2 / m1 * m2 / (m1 + m2)
+    speed = 2.0 * load.P * load.T / math.pi / m1 if load.pulse else float(load.speed)
+    energy = 0.5 * speed**2 * m1 * m2 / (m1 + m2)
+    cap = load.P if load.pulse else math.inf
     hi = rstar * 1e-6
     while law.loading_work(rstar, 0.0, hi) < energy and hi < rstar:
         hi *= 2.0
     if law.loading_work(rstar, 0.0, hi) < energy:
-        return p
+        if load.pulse:
+            return cap
+        raise ValueError(f"a striker at {speed} m/s loads the contact beyond the law's range "
+                         f"(overlap > R* = {rstar} m)")
     alpha = brentq(lambda a: law.loading_work(rstar, 0.0, a) - energy, 0.0, hi,
                    xtol=1e-14 * hi)
-    return float(min(p, float(law.loading_force(rstar, alpha)[0])))
+    return float(min(cap, float(law.loading_force(rstar, alpha)[0])))
 
 
 def contact_time(load: ImpactLoad, force: float | None = None) -> float:
@@ -234,7 +256,7 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
     a, b, c = (A, B, C) if constants is None else constants
     tc = contact_time(load)
     steps = [min(math.sqrt(target_error / b), MAX_FRACTION_TC) * tc]
-    if a > 0:
+    if a > 0 and load.pulse:
         steps.append(min(math.sqrt(target_error / a), MAX_FRACTION_T) * load.T)
     if c > 0 and load.crosses_jump:
         steps.append(min(target_error / c, MAX_FRACTION_TC) * tc)
@@ -253,7 +275,8 @@ def expected_error(load: ImpactLoad, dt: float,
         raise ValueError(f"dt must be > 0, got {dt}")
     a, b, c = (A, B, C) if constants is None else constants
     y = dt / contact_time(load)
-    return a * (dt / load.T) ** 2 + b * y**2 + (c * y if load.crosses_jump else 0.0)
+    pulse = a * (dt / load.T) ** 2 if load.pulse else 0.0
+    return pulse + b * y**2 + (c * y if load.crosses_jump else 0.0)
 
 
 def resolve_timestep(dt: float | None, target_error: float | None,
@@ -284,7 +307,7 @@ def _resolved(dt: float | None, target_error: float | None,
     impact = load()
     suggested = suggest_timestep(impact, target_error)
     work_dt = (target_error / WORK_TALLY) ** 0.25 * impact.T
-    if suggested > work_dt:
+    if impact.pulse and suggested > work_dt:
         warnings.warn(
             f"dt = {suggested:.4g} s meets target_error = {target_error:g} for the peak forces, "
             f"but spreads the pulse T = {impact.T:.4g} s over {impact.T / suggested:.3g} steps: "

@@ -157,9 +157,6 @@ class PackingScene(SceneData):
         if not self.radius > 0:
             raise ValueError(f"radius must be > 0, got {self.radius}")
         check_names(self.model, self.pag_form)
-        if self.target_error is not None and self.load == "striker":
-            raise ValueError("target_error needs a pulse load for now (the rule for a striker "
-                             "comes with issue 9); give dt")
         object.__setattr__(self, "dt", resolve_timestep(self.dt, self.target_error,
                                                         self.impact_load, self.t_end))
         if not isinstance(self.adaptive, bool):
@@ -180,13 +177,16 @@ class PackingScene(SceneData):
         return round(self.t_end / self.dt)
 
     def impact_load(self) -> ImpactLoad:
-        """What the time-step rule needs: the loaded bead against a neighbour, and the pulse."""
-        if self.P is None or self.T is None:
-            raise ValueError("the time-step rule needs a pulse (P and T)")
+        """What the time-step rule needs: the loaded bead against a neighbour (a striker of the
+        beads' radius against the bead it hits, as if it hit one), and the pulse or the
+        striker's speed."""
         pairs = np.array([[self.radius, self.radius]])
         if self.lattice == "random":      # the smallest beads meet the stiffest contacts
             small = self.radius * (1.0 - self.polydispersity)
             pairs = np.array([[self.radius, self.radius], [small, small]])
+        if self.load == "striker":
+            return ImpactLoad(self.law(), self.material, pairs, 0.0, 0.0, speed=self.v)
+        assert self.P is not None and self.T is not None
         return ImpactLoad(self.law(), self.material, pairs, float(self.P), float(self.T))
 
     def variables(self, out: str, packing: str | None = None) -> dict[str, str]:
