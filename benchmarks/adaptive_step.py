@@ -1,129 +1,252 @@
 """The adaptive step (fix dt/gran_ep) against the fixed automatic step, on Table 1 runs.
 
-For each run (800 brass beads, impulse 0.4/pi N s, the paper's Table 1 amplitudes), three
-chains: the fixed automatic step for ``target_error`` (``ChainScene(target_error=e)``), the
-adaptive step for the same target (``adaptive=True``, starting from that step) and a reference
-at a tenth of the fixed step. Reported: the peak-force error against the reference over the
-contacts whose peak is final by ``t_end`` (largest, 90th percentile and median), the energy balance
-(largest |ke + pe + dissipated - work| / work), steps, wall time and the cost ratio adaptive /
-fixed, measured in this one script. Per-contact samples are taken every step of the fixed and
-adaptive runs and every 10th of the reference's (the same sampling times), so that the peaks
-measure the integration, not the sampling. Usage::
+For each run (brass beads, impulse 0.4/pi N s, an amplitude of the paper's Table 1: 20 kN /
+10 us, 2 kN / 100 us and 200 kN / 1 us), and each target error e: the fixed automatic step for
+e (``ChainScene(target_error=e)``) and the adaptive step for the same e (``adaptive=True``,
+starting from that step), against one reference per run at a tenth of the smallest fixed step.
+Reported per run: the peak-force error against the reference over the contacts whose peak is
+final (the reference's front there before 0.7 t_end, and yielded: largest, 90th percentile,
+median), the energy balance (largest |ke + pe + dissipated - work| / work, thermo every 10
+steps), steps, LAMMPS' loop time and the wall time of the in-process run, and the ratios
+adaptive / fixed at each target, all measured in this one script, one run after another.
 
-    python benchmarks/adaptive_step.py --t-end 4e-3 --out docs/figures/adaptive_step.md
+Peaks are read from each contact's ``alpha_max`` (the running maximum of its overlap, updated
+at every step; through the law, :func:`granwave.chain.reference.peak_force`), so they measure
+the integration at every step, not the sampling: the dump is written about every 1 us of
+simulated time (``sample_every`` in steps of the first dt), and only for the record.
+
+``--calibrate`` runs the adaptive step at several margins (``granwave.core.adaptive.MARGIN``)
+instead, on the runs and targets given, to fit the margin (docs/accuracy.md, "Adaptive step").
+
+Usage::
+
+    python benchmarks/adaptive_step.py --out docs/figures/adaptive_step.md   # table, json, figure
+    python benchmarks/adaptive_step.py --quick                              # ~1 minute
+    python benchmarks/adaptive_step.py --calibrate 1 0.8 0.6 --runs 20kN 2kN --targets 1e-3
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from granwave.chain import ChainScene, run_scene
-from granwave.chain.results import ChainResult
+from granwave.chain.reference import alpha_max_from_dump, peak_force
+from granwave.core import adaptive
+from granwave.core.logs import loop_time
+from granwave.core.material import reduced
 
-IMPULSE = 0.4 / np.pi
-AMPLITUDES = (2e4, 2e3)
+IMPULSE = 0.4 / math.pi
+# Table 1 runs at I = 0.4/pi N s: name -> amplitude P (N); T = pi I / (2 P)
+RUNS = {"20kN": 2e4, "2kN": 2e3, "200kN": 2e5}
+TARGETS = (3e-3, 1e-3, 3e-4, 1e-4)
+# simulated time between dump frames (only for the record: the peaks come from alpha_max)
+SAMPLE_TIME = 1e-6
+THERMO_EVERY = 10
 
 
-def timed(scene: ChainScene, work: Path) -> tuple[ChainResult, float]:
+def scene_for(p: float, n_beads: int, t_end: float, **kw: Any) -> ChainScene:
+    return ChainScene(n_beads=n_beads, P=p, T=math.pi * IMPULSE / (2.0 * p), t_end=t_end,
+                      **kw)
+
+
+def sampled(scene: ChainScene) -> ChainScene:
+    """The scene with a frame every ~SAMPLE_TIME and thermo every THERMO_EVERY steps."""
+    assert scene.dt is not None
+    return scene.with_(sample_every=max(1, round(SAMPLE_TIME / scene.dt)),
+                       thermo_every=THERMO_EVERY)
+
+
+def run_peaks(scene: ChainScene, work: Path) -> dict[str, Any]:
+    """Run ``scene``; its peak forces from alpha_max, energy closure, steps and costs."""
     start = time.perf_counter()
     result = run_scene(scene, work, window_contacts=0)
-    return result, time.perf_counter() - start
+    wall = time.perf_counter() - start
+    am = alpha_max_from_dump(work / "contacts.dump", scene.n_beads - 1)
+    law = scene.material.law(scene.model, scene.pag_form)
+    pairs = np.asarray(scene.impact_load().pairs)
+    rstar = reduced(pairs[:, 0], pairs[:, 1])
+    peaks = np.array([peak_force(law, float(r), float(a)) for r, a in zip(rstar, am,
+                                                                          strict=True)])
+    dts = np.asarray(result.thermo.get("Dt", [scene.dt]), dtype=float)
+    th = result.thermo
+    idx = np.unique(np.linspace(0, len(th["Time"]) - 1, 41).round().astype(int))
+    return {"peaks": peaks, "arrival": result.arrival_times(), "reached": result.reached(),
+            "energy_closure": result.energy_closure(), "steps": int(th["Step"][-1]),
+            "wall_s": wall, "loop_s": loop_time((work / "log.lammps").read_text(), "sum"),
+            "dt_min_s": float(dts.min()), "dt_max_s": float(dts.max()),
+            "dt_final_s": float(dts[-1]),
+            "dt_over_time": [[float(th["Time"][k]), float(dts[k] if dts.size > 1 else dts[0])]
+                             for k in idx]}
 
 
-def final_contacts(ref: ChainResult, t_end: float) -> np.ndarray:
+def final_contacts(ref: dict[str, Any], scene: ChainScene) -> np.ndarray:
     """Contacts whose peak is final: the reference's leading front (1 % of the peak) reached
-    them before 0.7 t_end (as the time-step study's peaks before 0.8 t_end)."""
+    them before 0.7 t_end, and they yielded (alpha_max is the running maximum only then)."""
+    law = scene.material.law(scene.model, scene.pag_form)
+    pairs = np.asarray(scene.impact_load().pairs)
+    rstar = reduced(pairs[:, 0], pairs[:, 1])
+    yielded = np.array([pk > 1.01 * law.force_y(float(r))
+                        for pk, r in zip(ref["peaks"], rstar, strict=True)])
     with np.errstate(invalid="ignore"):
-        return np.flatnonzero(ref.reached() & (ref.arrival_times() < 0.7 * t_end))
+        early = ref["arrival"] < 0.7 * scene.t_end
+    return np.flatnonzero(ref["reached"] & early & yielded)
 
 
-def compare(p: float, n_beads: int, t_end: float, target: float, work: Path,
-            adaptive_targets: tuple[float, ...] = ()) -> dict:
-    pulse = np.pi * IMPULSE / (2.0 * p)
-    base = ChainScene(n_beads=n_beads, P=p, T=pulse, t_end=t_end, sample_every=1,
-                      thermo_every=10, target_error=target)
-    fixed, t_fixed = timed(base, work / "fixed")
-    adaptive, t_adaptive = timed(base.with_(adaptive=True), work / "adaptive")
-    ref_scene = ChainScene(n_beads=n_beads, P=p, T=pulse, t_end=t_end,
-                           dt=base.dt / 10, sample_every=10, thermo_every=100)
-    ref, _ = timed(ref_scene, work / "reference")
-    keep = final_contacts(ref, t_end)
-    row = {"P_N": p, "T_s": base.T, "t_end_s": t_end, "target_error": target,
-           "fixed_dt_s": base.dt, "contacts_compared": int(keep.size)}
-    runs = [("fixed", fixed, t_fixed), ("adaptive", adaptive, t_adaptive)]
-    for e in adaptive_targets:
-        # the adaptive step for another target, as ChainScene(target_error=e, adaptive=True)
-        # gives it (its first step the rule's for e)
-        res, wall = timed(base.with_(adaptive=True, target_error=e, dt=None),
-                          work / f"adaptive_{e:g}")
-        runs.append((f"adaptive e={e:g}", res, wall))
-    row["runs"] = [name for name, _, _ in runs]
-    for name, res, wall in runs:
-        err = np.abs(res.peak_forces()[keep] / ref.peak_forces()[keep] - 1.0)
-        dts = np.asarray(res.thermo.get("Dt", [base.dt]))
-        row[name] = {"max_peak_error": float(err.max()),
-                     "p90_peak_error": float(np.quantile(err, 0.9)),
-                     "median_peak_error": float(np.median(err)),
-                     "energy_closure": res.energy_closure(),
-                     "steps": int(res.thermo["Step"][-1]), "wall_s": wall,
-                     "dt_min_s": float(dts.min()), "dt_max_s": float(dts.max()),
-                     "dt_final_s": float(dts[-1])}
-    for name in row["runs"][1:]:
-        row[name]["step_ratio"] = row[name]["steps"] / row["fixed"]["steps"]
-        row[name]["cost_ratio"] = row[name]["wall_s"] / t_fixed
-    # dt over time of the adaptive run, for the record (about 20 points)
-    th = adaptive.thermo
-    idx = np.unique(np.linspace(0, len(th["Time"]) - 1, 21).round().astype(int))
-    row["adaptive_dt_over_time"] = [[th["Time"][k], th["Dt"][k]] for k in idx]
+def errors(run: dict[str, Any], ref: dict[str, Any], keep: np.ndarray) -> dict[str, float]:
+    err = np.abs(run["peaks"][keep] / ref["peaks"][keep] - 1.0)
+    return {"max_peak_error": float(err.max()), "p90_peak_error": float(np.quantile(err, 0.9)),
+            "median_peak_error": float(np.median(err)),
+            "worst_contact": int(keep[np.argmax(err)]) + 1}
+
+
+def summary(run: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in run.items() if k not in ("peaks", "arrival", "reached")}
+
+
+def compare(name: str, n_beads: int, t_end: float, targets: tuple[float, ...], work: Path,
+            margins: tuple[float, ...] | None = None) -> dict[str, Any]:
+    """One Table 1 run: the reference, then fixed and adaptive at every target (or, with
+    ``margins``, the adaptive step at every margin)."""
+    p = RUNS[name]
+    fixed_scenes = {e: sampled(scene_for(p, n_beads, t_end, target_error=e)) for e in targets}
+    dt_ref = min(s.dt for s in fixed_scenes.values()) / 10.0
+    ref_scene = sampled(scene_for(p, n_beads, t_end, dt=dt_ref)).with_(thermo_every=1000)
+    ref = run_peaks(ref_scene, work / "reference")
+    keep = final_contacts(ref, ref_scene)
+    row: dict[str, Any] = {"run": name, "P_N": p, "T_s": ref_scene.T, "n_beads": n_beads,
+                           "t_end_s": t_end, "reference_dt_s": dt_ref,
+                           "reference_loop_s": ref["loop_s"],
+                           "contacts_compared": int(keep.size), "margin": adaptive.MARGIN,
+                           "results": []}
+    saved = adaptive.MARGIN
+    for e, scene in fixed_scenes.items():
+        cases: list[tuple[str, float | None]] = [("fixed", None)]
+        cases += [("adaptive", m) for m in (margins or (adaptive.MARGIN,))]
+        base = None
+        for kind, margin in cases:
+            fraction = None
+            try:
+                if kind == "fixed":
+                    case = scene
+                else:
+                    adaptive.MARGIN = margin      # read by adaptive_step() when the scene runs
+                    case = scene.with_(adaptive=True)
+                    fraction = case.adaptive_settings().fraction
+                run = run_peaks(case, work / f"{kind}_{e:g}_{margin}")
+            finally:
+                adaptive.MARGIN = saved
+            entry = {"kind": kind, "target_error": e, "margin": margin, "fraction": fraction,
+                     **summary(run), **errors(run, ref, keep)}
+            if base is None:
+                base = entry
+            else:
+                entry["step_ratio"] = entry["steps"] / base["steps"]
+                entry["loop_ratio"] = entry["loop_s"] / base["loop_s"]
+                entry["wall_ratio"] = entry["wall_s"] / base["wall_s"]
+            row["results"].append(entry)
     return row
 
 
-def markdown(rows: list[dict]) -> str:
-    out = ["| P (N) | T (us) | t_end (ms) | run | steps | wall (s) | steps, wall / fixed | "
-           "peak error max / 90 % / median | energy closure | dt min-max (ns) |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+def markdown(rows: list[dict[str, Any]]) -> str:
+    out = ["| run | beads, t_end (ms) | contacts | target | step | steps | loop, wall (s) | "
+           "steps, loop, wall / fixed | peak error max / 90 % / median | energy closure | "
+           "dt min-max (ns) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        for name in r["runs"]:
-            m = r[name]
-            ratio = (f"{m['step_ratio']:.3f}, {m['cost_ratio']:.3f}" if "step_ratio" in m
-                     else "1, 1")
-            out.append(f"| {r['P_N']:g} | {r['T_s'] * 1e6:.3g} | {r['t_end_s'] * 1e3:.3g} | "
-                       f"{name} | {m['steps']} | {m['wall_s']:.2f} | {ratio} | "
-                       f"{m['max_peak_error']:.2g} / {m['p90_peak_error']:.2g} / "
-                       f"{m['median_peak_error']:.2g} | "
-                       f"{m['energy_closure']:.2g} | {m['dt_min_s'] * 1e9:.3g}-"
-                       f"{m['dt_max_s'] * 1e9:.3g} |")
+        for m in r["results"]:
+            kind = m["kind"] if m["kind"] == "fixed" else f"adaptive (margin {m['margin']:g})"
+            ratio = (f"{m['step_ratio']:.3f}, {m['loop_ratio']:.3f}, {m['wall_ratio']:.3f}"
+                     if "step_ratio" in m else "1, 1, 1")
+            out.append(
+                f"| {r['run']} / {r['T_s'] * 1e6:.3g} us | {r['n_beads']}, "
+                f"{r['t_end_s'] * 1e3:.3g} | {r['contacts_compared']} | {m['target_error']:g} | "
+                f"{kind} | {m['steps']} | {m['loop_s']:.2f}, {m['wall_s']:.2f} | {ratio} | "
+                f"{m['max_peak_error']:.2g} / {m['p90_peak_error']:.2g} / "
+                f"{m['median_peak_error']:.2g} | {m['energy_closure']:.2g} | "
+                f"{m['dt_min_s'] * 1e9:.3g}-{m['dt_max_s'] * 1e9:.3g} |")
     return "\n".join(out) + "\n"
+
+
+def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
+    """Worst and 90th-percentile peak error against LAMMPS loop time, fixed and adaptive at
+    each target, one panel per run."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(rows), figsize=(4.2 * len(rows), 3.8), squeeze=False)
+    for ax, r in zip(axes[0], rows, strict=True):
+        for kind, color in (("fixed", "C0"), ("adaptive", "C3")):
+            res = sorted((m for m in r["results"] if m["kind"] == kind),
+                         key=lambda m: m["target_error"])
+            x = [m["loop_s"] for m in res]
+            ax.loglog(x, [m["max_peak_error"] for m in res], "o-", color=color,
+                      label=f"{kind}, worst")
+            ax.loglog(x, [m["p90_peak_error"] for m in res], "s--", color=color, mfc="none",
+                      label=f"{kind}, 90th percentile")
+            for m in res:
+                ax.annotate(f"{m['target_error']:g}", (m["loop_s"], m["max_peak_error"]),
+                            textcoords="offset points", xytext=(4, 4), fontsize=7,
+                            color=color)
+        targets = sorted({m["target_error"] for m in r["results"]})
+        for e in targets:
+            ax.axhline(e, color="0.85", lw=0.6, zorder=0)
+        ax.set_title(f"{r['P_N'] / 1e3:g} kN / {r['T_s'] * 1e6:.3g} us, {r['n_beads']} beads, "
+                     f"{r['t_end_s'] * 1e3:.3g} ms\n({r['contacts_compared']} contacts read)",
+                     fontsize=9)
+        ax.set_xlabel("LAMMPS loop time (s)")
+        ax.set_ylabel("relative peak-force error")
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--beads", type=int, default=800)
     ap.add_argument("--t-end", type=float, default=4e-3)
-    ap.add_argument("--target-error", type=float, default=1e-3)
-    ap.add_argument("--P", type=float, nargs="+", default=list(AMPLITUDES))
-    ap.add_argument("--adaptive-targets", type=float, nargs="*", default=[3e-4],
-                    help="further targets for the adaptive step alone")
-    ap.add_argument("--out", type=Path, default=None, help="markdown table (and .json beside)")
+    ap.add_argument("--runs", nargs="+", choices=sorted(RUNS), default=list(RUNS))
+    ap.add_argument("--targets", type=float, nargs="+", default=list(TARGETS))
+    ap.add_argument("--calibrate", type=float, nargs="+", default=None, metavar="MARGIN",
+                    help="run the adaptive step at these margins instead of MARGIN")
+    ap.add_argument("--quick", action="store_true",
+                    help="200 beads, 1 ms, 20 kN only, targets 3e-3 and 1e-3")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="markdown table (with .json and the Pareto figure _pareto.png beside)")
     args = ap.parse_args()
+    if args.quick:
+        args.beads, args.t_end, args.runs, args.targets = 200, 1e-3, ["20kN"], [3e-3, 1e-3]
+    for e in args.targets:
+        if not 0 < e < 1:
+            raise SystemExit(f"--targets must be in (0, 1), got {e}")
     rows = []
+    start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        for p in args.P:
-            rows.append(compare(p, args.beads, args.t_end, args.target_error,
-                                Path(tmp) / f"P{p:g}", tuple(args.adaptive_targets)))
+        for name in args.runs:
+            rows.append(compare(name, args.beads, args.t_end, tuple(args.targets),
+                                Path(tmp) / name,
+                                tuple(args.calibrate) if args.calibrate else None))
             print(markdown(rows[-1:]), flush=True)
     text = markdown(rows)
+    print(text)
+    print(f"total {time.perf_counter() - start:.0f} s")
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text)
         args.out.with_suffix(".json").write_text(json.dumps(rows, indent=1))
-    print(text)
+        if not args.calibrate:
+            pareto_figure(rows, args.out.with_name(args.out.stem.replace("_step", "")
+                                                   + "_pareto.png"))
 
 
 if __name__ == "__main__":

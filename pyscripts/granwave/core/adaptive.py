@@ -23,6 +23,9 @@ DEFAULT_TARGET_ERROR = 1e-3
 # steps between resets of dt, and the largest growth of dt per reset (fix dt/gran_ep grow)
 EVERY = 10
 GROW = 1.1
+# the adaptive fraction is MARGIN times the rule's (see the module docstring; calibrated by
+# benchmarks/adaptive_step.py --calibrate)
+MARGIN = 1.0
 
 
 @dataclass(frozen=True)
@@ -49,9 +52,10 @@ def adaptive_step(printed_pag: bool, target_error: float | None = None) -> Adapt
     e = DEFAULT_TARGET_ERROR if target_error is None else target_error
     if not 0 < e < 1:
         raise ValueError(f"target_error must be in (0, 1), got {e}")
-    fraction = min(math.sqrt(e / timestep.B), timestep.MAX_FRACTION_TC)
+    fraction = math.sqrt(e / timestep.B)
     if printed_pag:
         fraction = min(fraction, e / timestep.C)
+    fraction = min(MARGIN * fraction, timestep.MAX_FRACTION_TC)
     # the refit's A is 0 (exact impulses: the pulse does not limit the step); the adaptive
     # step still keeps T/4 while the pulse lasts, the cap of the rule's first fit
     pulse = (min(math.sqrt(e / timestep.A), timestep.MAX_FRACTION_T) if timestep.A > 0
