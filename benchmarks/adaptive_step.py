@@ -78,7 +78,9 @@ def run_peaks(scene: ChainScene, work: Path) -> dict[str, Any]:
     dts = np.asarray(result.thermo.get("Dt", [scene.dt]), dtype=float)
     th = result.thermo
     idx = np.unique(np.linspace(0, len(th["Time"]) - 1, 41).round().astype(int))
+    c = result.contacts
     return {"peaks": peaks, "arrival": result.arrival_times(), "reached": result.reached(),
+            "settled": c.settle_peak >= c.peak,
             "energy_closure": result.energy_closure(), "steps": int(th["Step"][-1]),
             "wall_s": wall, "loop_s": loop_time((work / "log.lammps").read_text(), "sum"),
             "dt_min_s": float(dts.min()), "dt_max_s": float(dts.max()),
@@ -88,8 +90,10 @@ def run_peaks(scene: ChainScene, work: Path) -> dict[str, Any]:
 
 
 def final_contacts(ref: dict[str, Any], scene: ChainScene) -> np.ndarray:
-    """Contacts whose peak is final: the reference's leading front (1 % of the peak) reached
-    them before 0.7 t_end, and they yielded (alpha_max is the running maximum only then)."""
+    """Contacts whose peak is final: in the reference, the leading front (1 % of the peak)
+    reached them before 0.7 t_end, their sampled peak came before 3/4 of t_end (the cut run
+    of the streaming analysis), and they yielded (alpha_max is the running maximum only
+    then)."""
     law = scene.material.law(scene.model, scene.pag_form)
     pairs = np.asarray(scene.impact_load().pairs)
     rstar = reduced(pairs[:, 0], pairs[:, 1])
@@ -97,12 +101,14 @@ def final_contacts(ref: dict[str, Any], scene: ChainScene) -> np.ndarray:
                         for pk, r in zip(ref["peaks"], rstar, strict=True)])
     with np.errstate(invalid="ignore"):
         early = ref["arrival"] < 0.7 * scene.t_end
-    return np.flatnonzero(ref["reached"] & early & yielded)
+    return np.flatnonzero(ref["reached"] & early & ref["settled"] & yielded)
 
 
 def errors(run: dict[str, Any], ref: dict[str, Any], keep: np.ndarray) -> dict[str, float]:
-    err = np.abs(run["peaks"][keep] / ref["peaks"][keep] - 1.0)
-    return {"max_peak_error": float(err.max()), "p90_peak_error": float(np.quantile(err, 0.9)),
+    signed = run["peaks"][keep] / ref["peaks"][keep] - 1.0
+    err = np.abs(signed)
+    return {"errors": [float(x) for x in signed], "max_peak_error": float(err.max()),
+            "p90_peak_error": float(np.quantile(err, 0.9)),
             "median_peak_error": float(np.median(err)),
             "worst_contact": int(keep[np.argmax(err)]) + 1}
 
@@ -124,7 +130,8 @@ def compare(name: str, n_beads: int, t_end: float, targets: tuple[float, ...], w
     row: dict[str, Any] = {"run": name, "P_N": p, "T_s": ref_scene.T, "n_beads": n_beads,
                            "t_end_s": t_end, "reference_dt_s": dt_ref,
                            "reference_loop_s": ref["loop_s"],
-                           "contacts_compared": int(keep.size), "margin": adaptive.MARGIN,
+                           "contacts_compared": int(keep.size),
+                           "contacts": [int(k) + 1 for k in keep], "margin": adaptive.MARGIN,
                            "results": []}
     saved = adaptive.MARGIN
     for e, scene in fixed_scenes.items():
@@ -243,7 +250,7 @@ def main() -> None:
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text)
-        args.out.with_suffix(".json").write_text(json.dumps(rows, indent=1))
+        args.out.with_suffix(".json").write_text(json.dumps(rows, indent=1, default=float))
         if not args.calibrate:
             pareto_figure(rows, args.out.with_name(args.out.stem.replace("_step", "")
                                                    + "_pareto.png"))

@@ -94,6 +94,26 @@ def test_reproduce_quick_writes_laws_report_and_figures(quick: tuple[Path, float
         assert f"figures/{name}.png" in report
 
 
+def assert_within_one_percent(coarse: dict, fine: dict) -> None:
+    """The issue's bar for a reproduction at 1e-3: each headline constant within 1 % of the
+    5 ns one (measured with the fixed step: 0.94 % for d1, 0.78 % for the velocity exponent,
+    less for the rest; with the adaptive step 0.92 % and 0.47 %)."""
+    for key in CONSTANTS:
+        if key == "d0":
+            continue
+        assert coarse[key]["value"] == pytest.approx(fine[key]["value"], rel=1e-2), key
+    # d0 is Eq. 27's intercept, 1/7 of its smallest fitted value: it moves by ~3 % (fixed 3.2 %,
+    # adaptive 2.7 %), but the law it belongs to, d0 + d1 F + d2 F^2, stays within 0.08 % over
+    # the fitted forces; 1 % asked
+    lo, hi = fine["d0"]["fit_range"]
+    force = np.geomspace(lo, hi, 200)
+
+    def eq27(laws: dict) -> np.ndarray:
+        return laws["d0"]["value"] + laws["d1"]["value"] * force + laws["d2"]["value"] * force**2
+
+    assert np.max(np.abs(eq27(coarse) / eq27(fine) - 1.0)) < 1e-2
+
+
 @pytest.mark.slow
 def test_reproduce_at_a_target_error(quick: tuple[Path, float],
                                      tmp_path: Path) -> None:
@@ -105,23 +125,30 @@ def test_reproduce_at_a_target_error(quick: tuple[Path, float],
     coarse = json.loads((tmp_path / "laws.json").read_text())
     # other steps, so other runs: none was reused from the 5 ns sweep
     assert "5 runs, 5 to do" in run.stdout
-    for key in CONSTANTS:
-        if key == "d0":
-            continue
-        # the issue's bar for a reproduction at 1e-3: each headline constant within 1 % of the
-        # 5 ns one (measured: 0.94 % for d1, 0.78 % for the velocity exponent, less for the rest)
-        assert coarse[key]["value"] == pytest.approx(fine[key]["value"], rel=1e-2), key
-    # d0 is Eq. 27's intercept, 1/7 of its smallest fitted value: it moves by 3.2 %, but the law
-    # it belongs to, d0 + d1 F + d2 F^2, stays within 0.08 % over the fitted forces; 1 % asked
-    lo, hi = fine["d0"]["fit_range"]
-    force = np.geomspace(lo, hi, 200)
-
-    def eq27(laws: dict) -> np.ndarray:
-        return laws["d0"]["value"] + laws["d1"]["value"] * force + laws["d2"]["value"] * force**2
-
-    assert np.max(np.abs(eq27(coarse) / eq27(fine) - 1.0)) < 1e-2
+    assert_within_one_percent(coarse, fine)
     bad = granwave("reproduce", "--quick", "--target-error", "2", "--out", str(tmp_path / "x"))
     assert bad.returncode == 2 and "target_error must be in (0, 1), got 2" in bad.stderr
+
+
+@pytest.mark.slow
+def test_reproduce_with_the_adaptive_step(quick: tuple[Path, float], tmp_path: Path) -> None:
+    """--adaptive (default target 1e-3) runs every chain with fix dt/gran_ep, in runs of their
+    own in the store (the key keeps the adaptive settings); the constants stay within 1 % of
+    the 5 ns ones, as at the fixed step for 1e-3."""
+    out, _ = quick
+    sweep = tmp_path / "sweep"
+    fixed = granwave("reproduce", "--quick", "--target-error", "1e-3", "--sweep", str(sweep),
+                     "--out", str(tmp_path / "fixed"))
+    assert fixed.returncode == 0, fixed.stderr
+    run = granwave("reproduce", "--quick", "--adaptive", "--sweep", str(sweep),
+                   "--out", str(tmp_path / "adaptive"))
+    assert run.returncode == 0, run.stderr
+    # the same first steps as the fixed runs at 1e-3, but none of them reused
+    assert "5 runs, 5 to do" in run.stdout
+    laws = json.loads((tmp_path / "adaptive" / "laws.json").read_text())
+    assert laws["meta"]["time_step"]["adaptive"] is True
+    assert laws["meta"]["time_step"]["target_error"] == 1e-3
+    assert_within_one_percent(laws, json.loads((out / "laws.json").read_text()))
 
 
 @pytest.mark.slow

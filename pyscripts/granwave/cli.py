@@ -174,6 +174,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--target-error", type=_positive_float, default=None,
                    help="run every chain at the automatic step for this relative peak-force "
                         "error instead of the paper's 5 ns")
+    p.add_argument("--adaptive", action="store_true",
+                   help="run every chain with the adaptive step (fix dt/gran_ep) for "
+                        "--target-error (default 1e-3)")
     p.add_argument("--sweep", type=Path, default=None,
                    help="directory where runs are stored and reused (default OUT/sweep)")
     p.add_argument("--workers", type=_positive_int, default=2, help="LAMMPS processes at once")
@@ -396,7 +399,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     common.DPI = args.dpi
     try:
         laws = reproduce(args.out, quick=args.quick, sweep_dir=args.sweep, workers=args.workers,
-                         target_error=args.target_error)
+                         target_error=args.target_error, adaptive=args.adaptive)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     print("constant                    measured      paper")

@@ -23,9 +23,18 @@ DEFAULT_TARGET_ERROR = 1e-3
 # steps between resets of dt, and the largest growth of dt per reset (fix dt/gran_ep grow)
 EVERY = 10
 GROW = 1.1
-# the adaptive fraction is MARGIN times the rule's (see the module docstring; calibrated by
-# benchmarks/adaptive_step.py --calibrate)
-MARGIN = 1.0
+# MARGIN: the adaptive fraction is this times the rule's. The peak error accumulates along
+# the chain, about as the sum over the contacts the front crosses of (dt/t_c,k)^2, t_c,k the
+# stiffest t_c while the front crosses contact k. The fixed step dt_f = f t_c,1 gives
+# f^2 sum (t_c,1/t_c,k)^2, the adaptive step dt = m f t_c,k gives m^2 f^2 n: equal at the last
+# contact read for m = sqrt(mean_k (t_c,1/t_c,k)^2), a constant m being also the cheapest way
+# to meet it there. Measured on the fixed rule's Table 1 runs (800 brass beads, 4 ms, I =
+# 0.4/pi N s; t_c,k from an adaptive run at m = 1): 0.47 for 20 kN / 10 us (and 200 kN /
+# 1 us), 0.67 for 2 kN / 100 us; 0.5 is the most-decaying of the fitted runs, rounded. Checked
+# (benchmarks/adaptive_step.py --calibrate; docs/accuracy.md, "Adaptive step"): fitted on 20 kN
+# and 2 kN at e = 1e-3 and 3e-4, held out on 200 kN / 1 us and on 8 ms runs. Longer reads need
+# less (0.37 and 0.54 over 16 ms): the margin is that of ~140 contacts read.
+MARGIN = 0.5
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ import numpy as np
 import granwave
 from granwave.chain import ChainResult, ChainScene
 from granwave.chain.sweep import CHAIN
+from granwave.core.adaptive import DEFAULT_TARGET_ERROR
 from granwave.core.fits import Fit
 from granwave.core.store import Sweep, run_sweep, scene_key
 from granwave.figures import chain as chain_figures
@@ -59,6 +60,12 @@ class Plan:
         Run each chain at the step the time-step rule picks for this accuracy instead of the
         paper's 5 ns; samples and thermo lines stay as far apart in time as at 5 ns
         (``sample_every`` and ``thermo_every`` count steps of 5 ns).
+    adaptive : bool
+        Run each chain with the adaptive step (``fix dt/gran_ep``, docs/fix_dt_gran_ep.md) for
+        ``target_error`` (default :data:`granwave.core.adaptive.DEFAULT_TARGET_ERROR`), from
+        the fixed rule's step; samples and thermo lines are then as many steps apart as at that
+        first step, so as far apart in time as at 5 ns at first and further apart (up to the
+        growth of dt, ~2-4x) later.
     """
 
     n_beads: int = 800
@@ -70,6 +77,7 @@ class Plan:
     amplitudes: tuple[tuple[float, float], ...] = ()
     max_pulse: float = 20e-6
     target_error: float | None = None
+    adaptive: bool = False
 
 
 # 16 ms moves the front of the largest impulse ~650 contacts down the chain; contacts are
@@ -87,10 +95,14 @@ HIGH_FORCE = 50.0
 
 
 def _at_accuracy(scene: ChainScene, plan: Plan) -> ChainScene:
-    """``scene`` at the plan's target error, sampled as often in time as at 5 ns."""
-    if plan.target_error is None:
+    """``scene`` at the plan's target error (and adaptive step), sampled as often in time as
+    at 5 ns (at the first step, for the adaptive step)."""
+    if plan.target_error is None and not plan.adaptive:
         return scene
-    s = scene.with_(dt=None, target_error=plan.target_error)
+    target = plan.target_error
+    if plan.adaptive and target is None:
+        target = DEFAULT_TARGET_ERROR
+    s = scene.with_(dt=None, target_error=target, adaptive=plan.adaptive)
     assert s.dt is not None
     scale = PAPER_TIMESTEP / s.dt
     return s.with_(sample_every=max(1, round(plan.sample_every * scale)),
@@ -631,7 +643,7 @@ def report_markdown(laws: dict[str, Any], m: Measured, wall: dict[str, float],
 
 def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None = None,
               workers: int = 2, progress: bool = True, plan: Plan | None = None,
-              target_error: float | None = None) -> dict[str, Any]:
+              target_error: float | None = None, adaptive: bool = False) -> dict[str, Any]:
     """Run (or reuse) the Table 1 chains, measure the laws and write laws.json, report, figures.
 
     Parameters
@@ -651,6 +663,9 @@ def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None
     target_error : float, optional
         Every chain at the time-step rule's step for this accuracy (:attr:`Plan.target_error`)
         instead of the paper's 5 ns.
+    adaptive : bool
+        Every chain with the adaptive step (:attr:`Plan.adaptive`) for ``target_error``
+        (default 1e-3).
 
     Returns
     -------
@@ -662,6 +677,8 @@ def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None
     plan = plan or (QUICK if quick else FULL)
     if target_error is not None:
         plan = dataclasses.replace(plan, target_error=target_error)
+    if adaptive:
+        plan = dataclasses.replace(plan, adaptive=True)
     sweep_dir = Path(sweep_dir) if sweep_dir is not None else out / "sweep"
     pag_scenes, hertz_scene = plan_scenes(plan)
     scenes = [*pag_scenes, hertz_scene]
@@ -696,6 +713,9 @@ def reproduce(out: str | Path, quick: bool = False, sweep_dir: str | Path | None
     paths = write_figures(m, pag20, hertz, fig_dir)
     wall = {"total": time.perf_counter() - start, "simulations": sim_wall, "new_runs": new_wall}
     laws["meta"]["wall_time_s"] = wall
+    laws["meta"]["time_step"] = {"target_error": pag_scenes[0].target_error,
+                                 "adaptive": plan.adaptive,
+                                 "first_dt_s": sorted({s.dt for s in scenes})}
     laws["meta"]["figures"] = [str(p.relative_to(out)) for p in paths]
     out.mkdir(parents=True, exist_ok=True)
     (out / "laws.json").write_text(json.dumps(laws, indent=2, allow_nan=False) + "\n")
