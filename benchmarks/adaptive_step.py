@@ -114,13 +114,13 @@ def errors(run: dict[str, Any], ref: dict[str, Any], keep: np.ndarray) -> dict[s
 
 
 def summary(run: dict[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in run.items() if k not in ("peaks", "arrival", "reached")}
+    return {k: v for k, v in run.items() if k not in ("peaks", "arrival", "reached", "settled")}
 
 
 def compare(name: str, n_beads: int, t_end: float, targets: tuple[float, ...], work: Path,
-            margins: tuple[float, ...] | None = None) -> dict[str, Any]:
+            margins: tuple[float, ...] | None = None, repeat: int = 1) -> dict[str, Any]:
     """One Table 1 run: the reference, then fixed and adaptive at every target (or, with
-    ``margins``, the adaptive step at every margin)."""
+    ``margins``, the adaptive step at every margin), each ``repeat`` times for its cost."""
     p = RUNS[name]
     fixed_scenes = {e: sampled(scene_for(p, n_beads, t_end, target_error=e)) for e in targets}
     dt_ref = min(s.dt for s in fixed_scenes.values()) / 10.0
@@ -148,6 +148,12 @@ def compare(name: str, n_beads: int, t_end: float, targets: tuple[float, ...], w
                     case = scene.with_(adaptive=True)
                     fraction = case.adaptive_settings().fraction
                 run = run_peaks(case, work / f"{kind}_{e:g}_{margin}")
+                for again in range(1, repeat):
+                    # the same run again, for its cost only (the least of the repeats)
+                    other = run_peaks(case, work / f"{kind}_{e:g}_{margin}_{again}")
+                    assert np.array_equal(other["peaks"], run["peaks"])
+                    run["loop_s"] = min(run["loop_s"], other["loop_s"])
+                    run["wall_s"] = min(run["wall_s"], other["wall_s"])
             finally:
                 adaptive.MARGIN = saved
             entry = {"kind": kind, "target_error": e, "margin": margin, "fraction": fraction,
@@ -226,6 +232,8 @@ def main() -> None:
     ap.add_argument("--targets", type=float, nargs="+", default=list(TARGETS))
     ap.add_argument("--calibrate", type=float, nargs="+", default=None, metavar="MARGIN",
                     help="run the adaptive step at these margins instead of MARGIN")
+    ap.add_argument("--repeat", type=int, default=2,
+                    help="run each fixed and adaptive case this many times, for the least cost")
     ap.add_argument("--quick", action="store_true",
                     help="200 beads, 1 ms, 20 kN only, targets 3e-3 and 1e-3")
     ap.add_argument("--out", type=Path, default=None,
@@ -233,6 +241,8 @@ def main() -> None:
     args = ap.parse_args()
     if args.quick:
         args.beads, args.t_end, args.runs, args.targets = 200, 1e-3, ["20kN"], [3e-3, 1e-3]
+    if args.repeat < 1:
+        raise SystemExit(f"--repeat must be >= 1, got {args.repeat}")
     for e in args.targets:
         if not 0 < e < 1:
             raise SystemExit(f"--targets must be in (0, 1), got {e}")
@@ -242,7 +252,8 @@ def main() -> None:
         for name in args.runs:
             rows.append(compare(name, args.beads, args.t_end, tuple(args.targets),
                                 Path(tmp) / name,
-                                tuple(args.calibrate) if args.calibrate else None))
+                                tuple(args.calibrate) if args.calibrate else None,
+                                args.repeat))
             print(markdown(rows[-1:]), flush=True)
     text = markdown(rows)
     print(text)
