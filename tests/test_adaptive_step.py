@@ -14,6 +14,7 @@ import pytest
 from granwave.chain import ChainScene, run_scene
 from granwave.chain.results import ChainResult
 from granwave.core import timestep
+from granwave.core.adaptive import MARGIN
 from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from tests.conftest import BRASS, INPUTS, run_lmp
@@ -121,12 +122,14 @@ def test_peak_forces_meet_the_target(chains: dict[str, ChainResult]) -> None:
 
 def test_dt_grows_as_the_wave_decays(chains: dict[str, ChainResult]) -> None:
     """The plastic wave's peak force falls, and with it the stiffest contact's stiffness:
-    dt after the pulse grows, and the adaptive run takes fewer steps than the fixed one."""
+    dt after the pulse grows, and the run takes fewer steps than at its smallest dt
+    throughout. (Not fewer than the fixed step: over these ~25 contacts the wave decays too
+    little for the margin of core.adaptive, set for ~140 contacts, to pay; docs/accuracy.md.)"""
     th = chains["adaptive"].thermo
     time, dt = np.asarray(th["Time"]), np.asarray(th["Dt"])
     after = time > 20e-6
     assert dt[after][-1] > 1.4 * dt[after].min()
-    assert th["Step"][-1] < 0.8 * chains["fixed"].thermo["Step"][-1]
+    assert th["Step"][-1] < 0.8 * SCENE.t_end / dt.min()
     assert SCENE.t_end <= time[-1] < SCENE.t_end + dt[-1]
 
 
@@ -272,8 +275,10 @@ def test_scene_off_is_unchanged() -> None:
     assert "adaptive" not in off.key_data()
     assert on.variables(".")["adaptive"] == "1"
     assert on.key_data() != off.key_data()
-    # the rule's contact terms at the default target 1e-3 (printed PAG: the jump term too)
-    expected = min(math.sqrt(1e-3 / timestep.B), 1e-3 / timestep.C, timestep.MAX_FRACTION_TC)
+    # the rule's contact terms at the default target 1e-3 (printed PAG: the jump term too),
+    # times the adaptive margin
+    expected = min(MARGIN * min(math.sqrt(1e-3 / timestep.B), 1e-3 / timestep.C),
+                   timestep.MAX_FRACTION_TC)
     assert float(on.key_data()["adaptive"]["adapt_fraction"]) == pytest.approx(expected)
     with pytest.raises(ValueError, match="adaptive must be True or False, got 1"):
         ChainScene(adaptive=1)  # type: ignore[arg-type]
@@ -283,9 +288,10 @@ def test_scene_off_is_unchanged() -> None:
 
 
 def test_packing_adaptive(tmp_path: Path) -> None:
-    """A hexagonal packing hit on one bead: the adaptive run reaches t_end in fewer steps than
-    the fixed one, with dt changing, and closes its energy balance as tightly (measured on
-    the default 9 x 9 packing, 100 us: fixed 1.2e-4, adaptive 1.4e-4)."""
+    """A hexagonal packing hit on one bead: the adaptive run reaches t_end with dt changing
+    (in fewer steps than at its smallest dt; more than the fixed step over so short a run, see
+    test_dt_grows_as_the_wave_decays) and closes its energy balance as tightly (measured on
+    the default 9 x 9 packing, 100 us, before the margin: fixed 1.2e-4, adaptive 1.4e-4)."""
     from granwave.packing import PackingScene, run_packing  # noqa: PLC0415
 
     scene = PackingScene(across=7, rows=7, target_error=1e-3, t_end=60e-6, thermo_every=10)
@@ -295,7 +301,7 @@ def test_packing_adaptive(tmp_path: Path) -> None:
     th = adaptive.thermo
     assert scene.t_end <= th["Time"][-1] < scene.t_end + th["Dt"][-1]
     assert len(set(th["Dt"])) > 3
-    assert th["Step"][-1] < fixed.thermo["Step"][-1]
+    assert th["Step"][-1] < 0.9 * scene.t_end / min(th["Dt"])
 
     def closure(t: dict[str, list[float]]) -> float:
         return float(np.max(np.abs(t["v_balance"])) / t["v_work"][-1])

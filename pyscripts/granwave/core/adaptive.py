@@ -54,10 +54,23 @@ class AdaptiveStep:
                 "adapt_pulse": repr(self.pulse_fraction), "adapt_grow": repr(self.grow)}
 
 
-def adaptive_step(printed_pag: bool, target_error: float | None = None) -> AdaptiveStep:
-    """The adaptive step's settings for a target relative peak-force error (default 1e-3);
-    ``printed_pag``: the law is the printed PAG form (whose force jumps add the rule's C
-    term)."""
+def adaptive_step(printed_pag: bool, target_error: float | None = None,
+                  first_step: float | None = None, pulse: float | None = None) -> AdaptiveStep:
+    """The adaptive step's settings for a target relative peak-force error (default 1e-3).
+
+    Parameters
+    ----------
+    printed_pag : bool
+        The law is the printed PAG form (whose force jumps add the rule's C term).
+    target_error : float, optional
+        The target, in (0, 1).
+    first_step, pulse : float, optional
+        The run's first step (the fixed rule's, s) and its pulse duration T (s): while the pulse
+        lasts, dt then stays at most ``first_step``. The energy balance's largest excursion is
+        Verlet's fluctuation while the pulse does its work; a contact that has just touched
+        is soft and would let dt grow past the fixed step there, leaving the balance looser
+        than the fixed step's (by 1.5x on the paper's 20 kN / 10 us pulse).
+    """
     e = DEFAULT_TARGET_ERROR if target_error is None else target_error
     if not 0 < e < 1:
         raise ValueError(f"target_error must be in (0, 1), got {e}")
@@ -67,6 +80,14 @@ def adaptive_step(printed_pag: bool, target_error: float | None = None) -> Adapt
     fraction = min(MARGIN * fraction, timestep.MAX_FRACTION_TC)
     # the refit's A is 0 (exact impulses: the pulse does not limit the step); the adaptive
     # step still keeps T/4 while the pulse lasts, the cap of the rule's first fit
-    pulse = (min(math.sqrt(e / timestep.A), timestep.MAX_FRACTION_T) if timestep.A > 0
-             else timestep.MAX_FRACTION_T)
-    return AdaptiveStep(EVERY, fraction, pulse)
+    pulse_fraction = (min(math.sqrt(e / timestep.A), timestep.MAX_FRACTION_T) if timestep.A > 0
+                      else timestep.MAX_FRACTION_T)
+    if (first_step is None) != (pulse is None):
+        raise ValueError(f"first_step and pulse go together, got first_step = {first_step}, "
+                         f"pulse = {pulse}")
+    if first_step is not None and pulse is not None:
+        if not (first_step > 0 and pulse > 0):
+            raise ValueError(f"first_step and pulse must be > 0, got first_step = "
+                             f"{first_step}, pulse = {pulse}")
+        pulse_fraction = min(pulse_fraction, first_step / pulse)
+    return AdaptiveStep(EVERY, fraction, pulse_fraction)
