@@ -14,7 +14,7 @@ import pytest
 from granwave.chain import ChainScene, run_scene
 from granwave.chain.results import ChainResult
 from granwave.core import timestep
-from granwave.core.adaptive import MARGIN
+from granwave.core.adaptive import MARGIN, adaptive_step
 from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from tests.conftest import BRASS, INPUTS, run_lmp
@@ -282,6 +282,22 @@ def test_scene_off_is_unchanged() -> None:
     assert float(on.key_data()["adaptive"]["adapt_fraction"]) == pytest.approx(expected)
     with pytest.raises(ValueError, match="adaptive must be True or False, got 1"):
         ChainScene(adaptive=1)  # type: ignore[arg-type]
+
+
+def test_pulse_keeps_the_first_step() -> None:
+    """While the pulse lasts dt stays at most the first step (the fixed rule's): the scene
+    gives fix dt/gran_ep Tfraction = dt / T; bad values are errors naming them."""
+    scene = ChainScene(adaptive=True, target_error=1e-3)
+    assert scene.dt is not None
+    assert float(scene.variables(".")["adapt_pulse"]) == pytest.approx(scene.dt / scene.T)
+    assert adaptive_step(True, 1e-3, 1e-7, 1e-6).pulse_fraction == pytest.approx(0.1)
+    # a pulse shorter than 4 first steps keeps the T/4 cap
+    assert adaptive_step(True, 1e-3, 1e-6, 1e-6).pulse_fraction == timestep.MAX_FRACTION_T
+    with pytest.raises(ValueError, match="first_step and pulse go together, got first_step = "
+                                         "1e-07, pulse = None"):
+        adaptive_step(True, 1e-3, 1e-7)
+    with pytest.raises(ValueError, match="must be > 0, got first_step = -1.0, pulse = 1e-05"):
+        adaptive_step(True, 1e-3, -1.0, 1e-5)
 
 
 # --- packings and the command line -------------------------------------------------------
