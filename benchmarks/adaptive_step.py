@@ -7,8 +7,10 @@ starting from that step), against one reference per run at a tenth of the smalle
 Reported per run: the peak-force error against the reference over the contacts whose peak is
 final (the reference's front there before 0.7 t_end, and yielded: largest, 90th percentile,
 median), the energy balance (largest |ke + pe + dissipated - work| / work, thermo every 10
-steps), steps, LAMMPS' loop time and the wall time of the in-process run, and the ratios
-adaptive / fixed at each target, all measured in this one script, one run after another.
+steps), steps, the CPU time of the in-process run (LAMMPS and the analysis of its dump; CPU
+rather than wall time, which other jobs on a shared machine disturb more), its wall time and
+LAMMPS' loop time, and the ratios adaptive / fixed at each target, all measured in this one
+script, one run after another, each case run twice (``--repeat``) for its least cost.
 
 Peaks are read from each contact's ``alpha_max`` (the running maximum of its overlap, updated
 at every step; through the law, :func:`granwave.chain.reference.peak_force`), so they measure
@@ -66,9 +68,9 @@ def sampled(scene: ChainScene) -> ChainScene:
 
 def run_peaks(scene: ChainScene, work: Path) -> dict[str, Any]:
     """Run ``scene``; its peak forces from alpha_max, energy closure, steps and costs."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     result = run_scene(scene, work, window_contacts=0)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     am = alpha_max_from_dump(work / "contacts.dump", scene.n_beads - 1)
     law = scene.material.law(scene.model, scene.pag_form)
     pairs = np.asarray(scene.impact_load().pairs)
@@ -82,7 +84,8 @@ def run_peaks(scene: ChainScene, work: Path) -> dict[str, Any]:
     return {"peaks": peaks, "arrival": result.arrival_times(), "reached": result.reached(),
             "settled": c.settle_peak >= c.peak,
             "energy_closure": result.energy_closure(), "steps": int(th["Step"][-1]),
-            "wall_s": wall, "loop_s": loop_time((work / "log.lammps").read_text(), "sum"),
+            "wall_s": wall, "cpu_s": cpu,
+            "loop_s": loop_time((work / "log.lammps").read_text(), "sum"),
             "dt_min_s": float(dts.min()), "dt_max_s": float(dts.max()),
             "dt_final_s": float(dts[-1]),
             "dt_over_time": [[float(th["Time"][k]), float(dts[k] if dts.size > 1 else dts[0])]
@@ -154,6 +157,7 @@ def compare(name: str, n_beads: int, t_end: float, targets: tuple[float, ...], w
                     assert np.array_equal(other["peaks"], run["peaks"])
                     run["loop_s"] = min(run["loop_s"], other["loop_s"])
                     run["wall_s"] = min(run["wall_s"], other["wall_s"])
+                    run["cpu_s"] = min(run["cpu_s"], other["cpu_s"])
             finally:
                 adaptive.MARGIN = saved
             entry = {"kind": kind, "target_error": e, "margin": margin, "fraction": fraction,
@@ -164,24 +168,25 @@ def compare(name: str, n_beads: int, t_end: float, targets: tuple[float, ...], w
                 entry["step_ratio"] = entry["steps"] / base["steps"]
                 entry["loop_ratio"] = entry["loop_s"] / base["loop_s"]
                 entry["wall_ratio"] = entry["wall_s"] / base["wall_s"]
+                entry["cpu_ratio"] = entry["cpu_s"] / base["cpu_s"]
             row["results"].append(entry)
     return row
 
 
 def markdown(rows: list[dict[str, Any]]) -> str:
-    out = ["| run | beads, t_end (ms) | contacts | target | step | steps | loop, wall (s) | "
-           "steps, loop, wall / fixed | peak error max / 90 % / median | energy closure | "
+    out = ["| run | beads, t_end (ms) | contacts | target | step | steps | CPU, wall (s) | "
+           "steps, CPU, wall / fixed | peak error max / 90 % / median | energy closure | "
            "dt min-max (ns) |",
            "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         for m in r["results"]:
             kind = m["kind"] if m["kind"] == "fixed" else f"adaptive (margin {m['margin']:g})"
-            ratio = (f"{m['step_ratio']:.3f}, {m['loop_ratio']:.3f}, {m['wall_ratio']:.3f}"
+            ratio = (f"{m['step_ratio']:.3f}, {m['cpu_ratio']:.3f}, {m['wall_ratio']:.3f}"
                      if "step_ratio" in m else "1, 1, 1")
             out.append(
                 f"| {r['run']} / {r['T_s'] * 1e6:.3g} us | {r['n_beads']}, "
                 f"{r['t_end_s'] * 1e3:.3g} | {r['contacts_compared']} | {m['target_error']:g} | "
-                f"{kind} | {m['steps']} | {m['loop_s']:.2f}, {m['wall_s']:.2f} | {ratio} | "
+                f"{kind} | {m['steps']} | {m['cpu_s']:.2f}, {m['wall_s']:.2f} | {ratio} | "
                 f"{m['max_peak_error']:.2g} / {m['p90_peak_error']:.2g} / "
                 f"{m['median_peak_error']:.2g} | {m['energy_closure']:.2g} | "
                 f"{m['dt_min_s'] * 1e9:.3g}-{m['dt_max_s'] * 1e9:.3g} |")
@@ -189,8 +194,8 @@ def markdown(rows: list[dict[str, Any]]) -> str:
 
 
 def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
-    """Worst and 90th-percentile peak error against LAMMPS loop time, fixed and adaptive at
-    each target, one panel per run."""
+    """Worst and 90th-percentile peak error against the CPU time of the run, fixed and adaptive
+    at each target, one panel per run."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -200,13 +205,13 @@ def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
         for kind, color in (("fixed", "C0"), ("adaptive", "C3")):
             res = sorted((m for m in r["results"] if m["kind"] == kind),
                          key=lambda m: m["target_error"])
-            x = [m["loop_s"] for m in res]
+            x = [m["cpu_s"] for m in res]
             ax.loglog(x, [m["max_peak_error"] for m in res], "o-", color=color,
                       label=f"{kind}, worst")
             ax.loglog(x, [m["p90_peak_error"] for m in res], "s--", color=color, mfc="none",
                       label=f"{kind}, 90th percentile")
             for m in res:
-                ax.annotate(f"{m['target_error']:g}", (m["loop_s"], m["max_peak_error"]),
+                ax.annotate(f"{m['target_error']:g}", (m["cpu_s"], m["max_peak_error"]),
                             textcoords="offset points", xytext=(4, 4), fontsize=7,
                             color=color)
         targets = sorted({m["target_error"] for m in r["results"]})
@@ -215,7 +220,7 @@ def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
         ax.set_title(f"{r['P_N'] / 1e3:g} kN / {r['T_s'] * 1e6:.3g} us, {r['n_beads']} beads, "
                      f"{r['t_end_s'] * 1e3:.3g} ms\n({r['contacts_compared']} contacts read)",
                      fontsize=9)
-        ax.set_xlabel("LAMMPS loop time (s)")
+        ax.set_xlabel("CPU time of the run (s)")
         ax.set_ylabel("relative peak-force error")
     axes[0][0].legend(fontsize=7)
     fig.tight_layout()

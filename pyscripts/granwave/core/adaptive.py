@@ -5,9 +5,11 @@ term of the rule at or below the target, with ``t_c`` of the stiffest contact at
 *expected* peak force. The adaptive step applies the same terms to the contact that is stiffest
 *now*: every ``every`` steps ``fix dt/gran_ep`` sets ``dt = fraction * t_c`` with
 ``t_c = sqrt(2 m* / k)`` (the rule's ``t_c``) of the stiffest touching contact, and
-``dt <= pulse_fraction * T`` while the pulse lasts, so the fractions are the rule's:
-``fraction = min(sqrt(e/B), e/C [printed PAG], t_c/2 cap)`` and
-``pulse_fraction = min(sqrt(e/A), T/4 cap)``. The constants are read from
+``dt <= pulse_fraction * T`` while the pulse lasts. The fractions are the rule's, the one of
+t_c with a margin (:data:`MARGIN`, below: the fixed step's over-resolution of the later, softer
+contacts is what keeps the error of the last contacts read within the target):
+``fraction = min(MARGIN min(sqrt(e/B), e/C [jump]), 1/2)`` and
+``pulse_fraction = min(sqrt(e/A), 1/4, first step / T)``. The constants are read from
 :mod:`granwave.core.timestep` at call time, so a refit of the rule carries over.
 """
 
@@ -54,14 +56,16 @@ class AdaptiveStep:
                 "adapt_pulse": repr(self.pulse_fraction), "adapt_grow": repr(self.grow)}
 
 
-def adaptive_step(printed_pag: bool, target_error: float | None = None,
+def adaptive_step(crosses_jump: bool, target_error: float | None = None,
                   first_step: float | None = None, pulse: float | None = None) -> AdaptiveStep:
     """The adaptive step's settings for a target relative peak-force error (default 1e-3).
 
     Parameters
     ----------
-    printed_pag : bool
-        The law is the printed PAG form (whose force jumps add the rule's C term).
+    crosses_jump : bool
+        Whether the rule's C term applies (:attr:`granwave.core.timestep.ImpactLoad.crosses_jump`:
+        the printed PAG law, with contact 1 expected to load past the area-law switch), as for
+        the fixed step.
     target_error : float, optional
         The target, in (0, 1).
     first_step, pulse : float, optional
@@ -75,7 +79,7 @@ def adaptive_step(printed_pag: bool, target_error: float | None = None,
     if not 0 < e < 1:
         raise ValueError(f"target_error must be in (0, 1), got {e}")
     fraction = math.sqrt(e / timestep.B)
-    if printed_pag:
+    if crosses_jump:
         fraction = min(fraction, e / timestep.C)
     fraction = min(MARGIN * fraction, timestep.MAX_FRACTION_TC)
     # the refit's A is 0 (exact impulses: the pulse does not limit the step); the adaptive
