@@ -194,9 +194,11 @@ def markdown(rows: list[dict[str, Any]]) -> str:
 
 
 def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
-    """Worst and 90th-percentile peak error against the CPU time of the run, fixed and adaptive
-    at each target, one panel per run."""
+    """Worst and 90th-percentile peak error against the steps of the run (deterministic; the
+    CPU times, in the table, follow them but with a fixed part, the analysis of the dump, and
+    some noise), fixed and adaptive at each target, one panel per run."""
     import matplotlib
+    import matplotlib.ticker
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -205,13 +207,13 @@ def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
         for kind, color in (("fixed", "C0"), ("adaptive", "C3")):
             res = sorted((m for m in r["results"] if m["kind"] == kind),
                          key=lambda m: m["target_error"])
-            x = [m["cpu_s"] for m in res]
+            x = [m["steps"] for m in res]
             ax.loglog(x, [m["max_peak_error"] for m in res], "o-", color=color,
                       label=f"{kind}, worst")
             ax.loglog(x, [m["p90_peak_error"] for m in res], "s--", color=color, mfc="none",
                       label=f"{kind}, 90th percentile")
             for m in res:
-                ax.annotate(f"{m['target_error']:g}", (m["cpu_s"], m["max_peak_error"]),
+                ax.annotate(f"{m['target_error']:g}", (m["steps"], m["max_peak_error"]),
                             textcoords="offset points", xytext=(4, 4), fontsize=7,
                             color=color)
         targets = sorted({m["target_error"] for m in r["results"]})
@@ -220,13 +222,19 @@ def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
         ax.set_title(f"{r['P_N'] / 1e3:g} kN / {r['T_s'] * 1e6:.3g} us, {r['n_beads']} beads, "
                      f"{r['t_end_s'] * 1e3:.3g} ms\n({r['contacts_compared']} contacts read)",
                      fontsize=9)
-        ax.set_xlabel("CPU time of the run (s)")
+        ax.set_xlabel("steps")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_ylabel("relative peak-force error")
     axes[0][0].legend(fontsize=7)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def pareto_path(out: Path) -> Path:
+    """docs/figures/adaptive_step.md -> docs/figures/adaptive_pareto.png"""
+    return out.with_name(out.stem.replace("_step", "") + "_pareto.png")
 
 
 def main() -> None:
@@ -243,7 +251,16 @@ def main() -> None:
                     help="200 beads, 1 ms, 20 kN only, targets 3e-3 and 1e-3")
     ap.add_argument("--out", type=Path, default=None,
                     help="markdown table (with .json and the Pareto figure _pareto.png beside)")
+    ap.add_argument("--replot", action="store_true",
+                    help="only redraw the table and figure from the .json beside --out")
     args = ap.parse_args()
+    if args.replot:
+        if args.out is None:
+            raise SystemExit("--replot needs --out")
+        rows = json.loads(args.out.with_suffix(".json").read_text())
+        args.out.write_text(markdown(rows))
+        pareto_figure(rows, pareto_path(args.out))
+        return
     if args.quick:
         args.beads, args.t_end, args.runs, args.targets = 200, 1e-3, ["20kN"], [3e-3, 1e-3]
     if args.repeat < 1:
@@ -268,8 +285,7 @@ def main() -> None:
         args.out.write_text(text)
         args.out.with_suffix(".json").write_text(json.dumps(rows, indent=1, default=float))
         if not args.calibrate:
-            pareto_figure(rows, args.out.with_name(args.out.stem.replace("_step", "")
-                                                   + "_pareto.png"))
+            pareto_figure(rows, pareto_path(args.out))
 
 
 if __name__ == "__main__":
