@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import math
 import sys
 import tempfile
@@ -51,10 +52,18 @@ from granwave.chain.reference import alpha_max_from_dump, peak_force, solve_scen
 from granwave.chain.scene import ChainScene
 from granwave.core.logs import loop_time
 from granwave.core.material import Material
+from granwave.core.timestep import (
+    N_REF,
+    ImpactLoad,
+    contact_time,
+    error_scale,
+    expected_peak_force,
+    suggest_timestep,
+)
 from granwave.core.timestep import A as RULE_A
 from granwave.core.timestep import B as RULE_B
 from granwave.core.timestep import C as RULE_C
-from granwave.core.timestep import contact_time, expected_peak_force, suggest_timestep
+from granwave.core.timestep import Q as RULE_Q
 
 REF_RTOL = 1e-11                # the reference (its peaks move by < 1e-7 from 1e-10 to 1e-12)
 BRASS = Material()
@@ -62,6 +71,8 @@ STEEL = Material(E=200e9, nu=0.30, sigma_y=1e9, rho=7800.0)
 R_BRASS = 4.7625e-3
 # the constants of the rule as fitted before fix halfsine applied exact impulses
 OLD_CONSTANTS = (3.7, 1.0, 0.01)
+# the first refit with exact impulses, without the contacts-read factor (read over ~50 contacts)
+FLAT_CONSTANTS = (0.0, 2.3, 0.023)
 FINAL_CONTACTS = 40             # contacts with a final peak the t_end is sized for
 DT_OVER_TC = tuple(0.0025 * math.sqrt(2.0) ** k for k in range(13))   # 0.0025 ... 0.16
 
@@ -80,9 +91,11 @@ def near_yield(material: Material, radius: float, t: float, multiple: float = 20
     """The amplitude whose expected peak force at contact 1 is ``multiple`` F_y (N)."""
     target = multiple * fy(material, radius)
 
+    law = material.law()
+
     def excess(log_p: float) -> float:
-        scene = ChainScene(n_beads=3, radius=radius, material=material, P=math.exp(log_p), T=t)
-        return math.log(expected_peak_force(scene.impact_load()) / target)
+        load = ImpactLoad(law, material, np.array([[radius, radius]]), math.exp(log_p), t)
+        return math.log(expected_peak_force(load) / target)
 
     return math.exp(brentq(excess, math.log(target) - 5.0, math.log(target) + 25.0, xtol=1e-6))
 
@@ -147,22 +160,30 @@ def reference(scene: ChainScene) -> Reference:
     return Reference(peaks, final, time.perf_counter() - t0)
 
 
-def lammps_error(scene: ChainScene, ref: Reference, dt: float, work: Path) -> tuple[float, float]:
-    """Largest relative peak error over the final contacts at ``dt``, and loop s per us."""
+def lammps_errors(scene: ChainScene, ref: Reference, dt: float,
+                  work: Path) -> tuple[np.ndarray, float]:
+    """|Relative peak error| of every final contact at ``dt`` (in contact order; inf where
+    LAMMPS stopped), and LAMMPS' loop s per simulated us."""
     run = scene.with_(dt=dt, sample_every=max(1, round(2e-6 / dt)),
                       thermo_every=max(1, round(scene.t_end / dt / 50)))
     with tempfile.TemporaryDirectory(dir=work) as tmp:
         try:
             run_scene(run, Path(tmp))
         except Exception:                       # LAMMPS errors: omega dt, max_overlap
-            return math.inf, math.nan
+            return np.full(ref.final.size, math.inf), math.nan
         am = alpha_max_from_dump(Path(tmp) / "contacts.dump", scene.n_beads - 1)
         loop = loop_time((Path(tmp) / "log.lammps").read_text(), "sum")
     law = scene.material.law(scene.model, scene.pag_form)
     rstar = np.array([r1 * r2 / (r1 + r2) for r1, r2 in scene.impact_load().pairs])
     lmp = np.array([peak_force(law, float(rstar[k]), float(am[k])) for k in ref.final])
-    err = float(np.max(np.abs(lmp / ref.peaks[ref.final] - 1.0)))
-    return (err if np.isfinite(err) else math.inf), loop / (scene.t_end * 1e6)
+    err = np.abs(lmp / ref.peaks[ref.final] - 1.0)
+    return np.where(np.isfinite(err), err, math.inf), loop / (scene.t_end * 1e6)
+
+
+def lammps_error(scene: ChainScene, ref: Reference, dt: float, work: Path) -> tuple[float, float]:
+    """Largest relative peak error over the final contacts at ``dt``, and loop s per us."""
+    errs, loop = lammps_errors(scene, ref, dt, work)
+    return float(np.max(errs)), loop
 
 
 @dataclass
@@ -172,9 +193,17 @@ class Row:
     T: float
     tc: float
     printed: bool              # the C term applies: printed law, contact 1 past the area switch
-    err: float
+    errs: np.ndarray           # |relative peak error| of each final contact, in contact order
+    reach: np.ndarray          # contacts crossed up to each final contact (its index + 1)
     loop_per_us: float
-    n_final: int
+
+    @property
+    def err(self) -> float:
+        return float(np.max(self.errs))
+
+    @property
+    def n_final(self) -> int:
+        return int(self.errs.size)
 
     @property
     def x(self) -> float:
@@ -204,9 +233,10 @@ def sweep(scenes: dict[str, ChainScene], work: Path, quick: bool) -> list[Row]:
             continue
         for ratio in ratios:
             dt = ratio * tc
-            err, loop = lammps_error(scene, ref, dt, work)
-            rows.append(Row(name, dt, scene.T, tc, scene.impact_load().crosses_jump, err, loop,
-                            int(ref.final.size)))
+            errs, loop = lammps_errors(scene, ref, dt, work)
+            rows.append(Row(name, dt, scene.T, tc, scene.impact_load().crosses_jump, errs,
+                            ref.final + 1, loop))
+            err = float(np.max(errs))
             print(f"   dt/t_c = {ratio:.4f} dt = {dt * 1e9:9.3f} ns  T/dt = {scene.T / dt:8.3g}"
                   f"  err = {err:.3e}", flush=True)
             if not err < 0.1:
@@ -214,32 +244,78 @@ def sweep(scenes: dict[str, ChainScene], work: Path, quick: bool) -> list[Row]:
     return rows
 
 
-def usable(r: Row) -> bool:
+# prefixes of the final contacts over which the largest error is read: peaks read over the
+# first n final contacts, as a user reading a shorter chain or an earlier time would
+PREFIXES = (8, 12, 16, 24, 32, 48)
+
+
+@dataclass
+class Point:
+    """The largest error over a prefix of one run's final contacts."""
+
+    row: Row
+    reach: int                 # contacts crossed up to the prefix's farthest contact
+    err: float
+
+    @property
+    def scale(self) -> float:
+        return error_scale(self.reach)
+
+
+def usable(err: float) -> bool:
     """In the asymptotic range and above the reference's uncertainty."""
-    return 1e-6 < r.err < 1e-2
+    return 1e-6 < err < 1e-2
+
+
+def points(rows: list[Row]) -> list[Point]:
+    """Every run read over each prefix of its final contacts (and over all of them)."""
+    out = []
+    for r in rows:
+        for n in sorted({min(k, r.n_final) for k in PREFIXES} | {r.n_final}):
+            err = float(np.max(r.errs[:n]))
+            if usable(err):
+                out.append(Point(r, int(r.reach[n - 1]), err))
+    return out
+
+
+def growth_exponent(rows: list[Row]) -> float:
+    """Median slope of log(largest error over the first n final contacts) against log(reach),
+    over the runs with at least 3 usable prefixes: how the error grows with the contacts read."""
+    slopes = []
+    for r in rows:
+        pts = [p for p in points([r]) if p.reach > 0]
+        if len({p.reach for p in pts}) >= 3 and r.y >= 0.0099:
+            x = np.log([p.reach for p in pts])
+            slopes.append(np.polyfit(x, np.log([p.err for p in pts]), 1)[0])
+    return float(np.median(slopes))
 
 
 def fit_rule(rows: list[Row]) -> dict[str, float]:
-    """Largest ratios of the measured errors to each term.
+    """Largest ratios of the measured errors to each term, over every prefix of every run,
+    with the contacts-read factor :func:`granwave.core.timestep.error_scale` divided out.
 
-    - ``b``: err / (dt/t_c)^2 over the runs with dt >= 0.02 t_c (the O(dt^2) contact term);
-    - ``c``: (err - b (dt/t_c)^2) / (dt/t_c) over the runs below 0.02 t_c of the printed chains
-      whose contact 1 loads past the area-law switch (the -1.6 % force jump, O(dt));
-    - ``a``: what is left above the b and c terms, / (dt/T)^2, over every run (the pulse's shape,
-      now that its impulse is exact); 0 if the contact terms already bound every run.
+    - ``b``: err / (g (dt/t_c)^2) over the points with dt >= 0.02 t_c (the O(dt^2) term);
+    - ``c``: (err / g - b (dt/t_c)^2) / (dt/t_c) over points below 0.02 t_c of the printed
+      chains whose contact 1 loads past the area-law switch (the -1.6 % force jump, O(dt));
+    - ``a``: what is left above the b and c terms, / (dt/T)^2, over every point (the pulse's
+      shape, now that its impulse is exact); 0 if the contact terms already bound every run;
+    - ``q``: the median growth exponent of the error with the contacts read (the rule's Q).
     """
-    use = [r for r in rows if usable(r)]
-    b = max(r.err / r.y**2 for r in use if r.y >= 0.02 * 0.999)
-    jumps = [r for r in use if r.printed and r.y < 0.02 * 0.999]
-    c = max([(r.err - b * r.y**2) / r.y for r in jumps] + [0.0])
-    a = max([(r.err - b * r.y**2 - (c * r.y if r.printed else 0.0)) / r.x**2 for r in use]
-            + [0.0])
-    return {"a": a, "b": b, "c": c}
+    use = points(rows)
+    b = max(p.err / p.scale / p.row.y**2 for p in use if p.row.y >= 0.02 * 0.999)
+    jumps = [p for p in use if p.row.printed and p.row.y < 0.02 * 0.999]
+    c = max([(p.err / p.scale - b * p.row.y**2) / p.row.y for p in jumps] + [0.0])
+    a = max([(p.err / p.scale - b * p.row.y**2 - (c * p.row.y if p.row.printed else 0.0))
+             / p.row.x**2 for p in use] + [0.0])
+    return {"a": a, "b": b, "c": c, "q": growth_exponent(rows)}
 
 
-def bound(r: Row, constants: tuple[float, float, float]) -> float:
+def bound(r: Row | Point, constants: tuple[float, float, float]) -> float:
+    """The rule's bound for a run read over all its final contacts, or over a prefix."""
     a, b, c = constants
-    return a * r.x**2 + b * r.y**2 + (c * r.y if r.printed else 0.0)
+    row = r.row if isinstance(r, Point) else r
+    scale = r.scale if isinstance(r, Point) else error_scale(int(r.reach[-1]))
+    return a * row.x**2 + scale * (b * row.y**2 + (c * row.y if row.printed else 0.0))
 
 
 # held-out chains (not in the fit): other materials, radii, amplitudes, durations, profiles
@@ -302,12 +378,15 @@ def held_out(work: Path, target: float = 1e-3) -> list[dict[str, object]]:
         ref = held_out_reference(scene)
         load = scene.impact_load()
         dt = suggest_timestep(load, target)
-        old = suggest_timestep(load, target, OLD_CONSTANTS)
+        unread = dataclasses.replace(load, contacts=None)
+        old = suggest_timestep(unread, target, OLD_CONSTANTS)
+        flat = suggest_timestep(unread, target, FLAT_CONSTANTS)
         err, _ = lammps_error(scene, ref, dt, work)
         best = largest_passing(scene, ref, target, dt, work)
         row = {"chain": name, "T_us": scene.T * 1e6, "tc_us": contact_time(load) * 1e6,
-               "final": int(ref.final.size), "old_dt_ns": old * 1e9, "dt_ns": dt * 1e9,
-               "err": err, "best_ns": best * 1e9}
+               "final": int(ref.final.size), "reach": int(ref.final[-1] + 1),
+               "contacts": float(load.contacts or 0.0), "old_dt_ns": old * 1e9,
+               "flat_dt_ns": flat * 1e9, "dt_ns": dt * 1e9, "err": err, "best_ns": best * 1e9}
         print(row, flush=True)
         out.append(row)
     return out
@@ -376,7 +455,8 @@ def main(argv: list[str] | None = None) -> int:
     sweep_wall = time.perf_counter() - start
     fit = fit_rule(rows)
     current = (RULE_A, RULE_B, RULE_C)
-    print(f"fit: {fit}; granwave.core.timestep: A = {RULE_A}, B = {RULE_B}, C = {RULE_C}; "
+    print(f"fit: {fit}; granwave.core.timestep: A = {RULE_A}, B = {RULE_B}, C = {RULE_C}, "
+          f"Q = {RULE_Q}; "
           f"old (f(t_n) pulse): {OLD_CONSTANTS}; sweep {sweep_wall:.0f} s", flush=True)
     with open(args.out / "timestep_study.csv", "w", newline="") as fh:
         w = csv.writer(fh)
@@ -392,8 +472,11 @@ def main(argv: list[str] | None = None) -> int:
              f"reference rtol {REF_RTOL:g}; error = largest |relative peak error| over the "
              "contacts with a final peak. Sweep wall time "
              f"{sweep_wall:.0f} s.", "",
-             f"Fit (largest ratios): a = {fit['a']:.3g}, b = {fit['b']:.3g}, c = {fit['c']:.3g}."
-             f" Rule in granwave.core.timestep: A = {RULE_A}, B = {RULE_B}, C = {RULE_C}; "
+             f"Fit (largest ratios over every prefix of the final contacts, contacts-read "
+             f"factor (n / {N_REF:g})^Q divided out): a = {fit['a']:.3g}, b = {fit['b']:.3g}, "
+             f"c = {fit['c']:.3g}; median growth exponent of the error with the contacts read "
+             f"q = {fit['q']:.2f}. Rule in granwave.core.timestep: A = {RULE_A}, B = {RULE_B}, "
+             f"C = {RULE_C}, Q = {RULE_Q}; "
              f"before exact impulses: A, B, C = {OLD_CONSTANTS}.", ""]
     ok = [r for r in rows if np.isfinite(r.err)]
     above = [r for r in ok if r.err > bound(r, current)]
@@ -410,12 +493,14 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         table = held_out(work)
         lines += ["", f"## Held-out chains, target_error = 1e-3 ({time.perf_counter() - t0:.0f}"
-                  " s)", "", "| chain | T (us) | t_c (us) | final peaks | old rule dt (ns) | "
+                  " s)", "", "| chain | T (us) | t_c (us) | final peaks | farthest final contact "
+                  "| rule's contacts | first rule dt (ns) | refit without contacts dt (ns) | "
                   "rule dt (ns) | error | error / target | largest dt meeting 1e-3 (ns) | "
-                  "largest / rule |", "|---|---|---|---|---|---|---|---|---|---|"]
+                  "largest / rule |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for h in table:
             lines.append(f"| {h['chain']} | {h['T_us']:g} | {h['tc_us']:.3g} | {h['final']} | "
-                         f"{h['old_dt_ns']:.3g} | {h['dt_ns']:.3g} | {h['err']:.2e} | "
+                         f"{h['reach']} | {h['contacts']:.0f} | {h['old_dt_ns']:.3g} | "
+                         f"{h['flat_dt_ns']:.3g} | {h['dt_ns']:.3g} | {h['err']:.2e} | "
                          f"{h['err'] / 1e-3:.2f} | {h['best_ns']:.3g} | "
                          f"{h['best_ns'] / h['dt_ns']:.2f} |")
     (args.out / "timestep_study.md").write_text("\n".join(lines) + "\n")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -73,8 +74,8 @@ def test_rule_shape() -> None:
             scene.impact_load(), 1e-5) == pytest.approx(10.0)
     # printed law past the area switch, at small targets: the O(dt) jump term, linear
     assert long.impact_load().crosses_jump
-    assert suggest_timestep(long.impact_load(), 1e-4) / suggest_timestep(
-        long.impact_load(), 1e-5) == pytest.approx(10.0)
+    assert suggest_timestep(long.impact_load(), 1e-5) / suggest_timestep(
+        long.impact_load(), 1e-6) == pytest.approx(10.0)
     # never more than half the contact time
     assert suggest_timestep(long.impact_load(), 0.9) <= contact_time(long.impact_load()) / 2
     with pytest.raises(ValueError):
@@ -82,19 +83,24 @@ def test_rule_shape() -> None:
 
 
 def test_refit_constants() -> None:
-    """The constants refitted with exact impulses (docs/accuracy.md, issue 9)."""
-    assert (timestep.A, timestep.B, timestep.C) == (0.0, 2.3, 0.023)
+    """The constants refitted with exact impulses and the contacts-read factor
+    (docs/accuracy.md, issue 9), against the first refit without it."""
+    assert (timestep.A, timestep.B, timestep.C, timestep.Q) == (0.0, 3.3, 0.025, 1.0)
     short = ChainScene(P=500e3, T=0.2e-6).impact_load()
     long = ChainScene(P=20e3, T=10e-6).impact_load()
-    # the paper's short pulse no longer limits the step: 112 ns, beyond T/2 (3.3 ns before),
-    # the bisection's largest step meeting 1e-3 on the 100-bead chain is 117 ns
-    assert suggest_timestep(short, 1e-3) == pytest.approx(112.2e-9, rel=1e-3)
-    assert suggest_timestep(short, 1e-3, (3.7, 1.0, 0.01)) == pytest.approx(3.29e-9, rel=1e-2)
+    # the paper's short pulse no longer limits the step: beyond T/2 (3.3 ns before the refit)
     assert suggest_timestep(short, 1e-3) > short.T / 2
-    # the long pulse: B sets it, 89 ns (135 ns before; the largest meeting 1e-3: 132 ns)
-    assert suggest_timestep(long, 1e-3) == pytest.approx(89.2e-9, rel=1e-3)
+    assert suggest_timestep(short, 1e-3, (3.7, 1.0, 0.01)) < short.T / 50
+    # read over N_REF contacts the refit is 1.2x finer than the first refit (B 2.3 -> 3.3,
+    # sqrt(3.3 / 2.3) = 1.198); read over fewer it is coarser
+    at_ref = dataclasses.replace(short, contacts=timestep.N_REF)
+    first = suggest_timestep(dataclasses.replace(short, contacts=None), 1e-3, (0.0, 2.3, 0.023))
+    assert first / suggest_timestep(at_ref, 1e-3) == pytest.approx(math.sqrt(3.3 / 2.3))
+    assert short.contacts is not None and short.contacts < timestep.N_REF
+    assert suggest_timestep(short, 1e-3) > first
     # the short pulse's first contact stays below the area switch: no jump term
     assert not short.crosses_jump
+    assert long.crosses_jump
     assert not ChainScene(P=20e3, T=10e-6, pag_form="continuous").impact_load().crosses_jump
 
 
@@ -191,11 +197,71 @@ def test_rule_meets_its_target_on_held_out_chains(name: str, tmp_path: Path) -> 
 def test_target_error_warns_of_the_work_tally_with_the_step_that_would_do() -> None:
     """A pulse spread over ~2 steps has exact impulse and peaks, but fix halfsine's work tally
     is off by ~0.4 (dt/T)^4 (3.3e-2 measured at 112 ns for 0.2 us): target_error says so."""
-    with pytest.warns(UserWarning, match=r"off by about 4.0e-02 of the work; dt = 4.472e-08 s"):
-        ChainScene(P=500e3, T=0.2e-6, target_error=1e-3)
+    short = ChainScene(P=500e3, T=0.2e-6)
+    dt = suggest_timestep(short.impact_load(), 1e-3)
+    assert dt > 0.5 * short.T
+    # (1e-3 / 0.4)^(1/4) T = 0.2236 T
+    tally = f"off by about {timestep.WORK_TALLY * (dt / short.T) ** 4:.1e} of the work; "
+    with pytest.warns(UserWarning, match=tally + "dt = 4.472e-08 s"):
+        short.with_(dt=None, target_error=1e-3)
     # the long pulse spreads over 112 steps: no such warning
     import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         ChainScene(P=20e3, T=10e-6, target_error=1e-3)
+
+
+def test_striker_peak_force_is_hertz_impact() -> None:
+    """A Hertz striker's expected peak force is Hertz's closed-form impact force, from the
+    energy ``m* v^2 / 2`` of the relative motion (independent of the rule's quadrature)."""
+    law = brass_law("hertz")
+    mat = Material()
+    r = BRASS["R"]
+    for v in (0.1, 1.0, 10.0):
+        load = timestep.ImpactLoad(law, mat, np.array([[r, r]]), 0.0, 0.0, speed=v)
+        mstar = float(mat.bead_mass(r)) / 2.0
+        k = 4.0 / 3.0 * law.estar * math.sqrt(RSTAR)
+        alpha = (5.0 * mstar * v**2 / (4.0 * k)) ** 0.4          # k alpha^(5/2) 2/5 = m* v^2/2
+        # brentq's xtol 1e-14 of the bracket: the force is exact to ~1e-12
+        assert expected_peak_force(load) == pytest.approx(k * alpha**1.5, rel=1e-9)
+    # no pulse: no pulse terms, no work-tally warning, and the step is set by t_c alone
+    load = timestep.ImpactLoad(law, mat, np.array([[r, r]]), 0.0, 0.0, speed=1.0)
+    assert suggest_timestep(load, 1e-3) == pytest.approx(
+        math.sqrt(1e-3 / timestep.B) * contact_time(load))
+    for bad in ({"speed": 0.0, "P": 0.0, "T": 0.0}, {"speed": 1.0, "P": 1.0, "T": 0.0},
+                {"speed": None, "P": 0.0, "T": 1e-6}):
+        with pytest.raises(ValueError, match="load needs"):
+            timestep.ImpactLoad(law, mat, np.array([[r, r]]), bad["P"], bad["T"],
+                                speed=bad["speed"])
+
+
+def test_error_scale_is_the_contacts_read_factor() -> None:
+    """(n / N_REF)^Q, 1 at the study's N_REF and for None; the rule's step follows it."""
+    assert timestep.error_scale(None) == 1.0
+    assert timestep.error_scale(timestep.N_REF) == pytest.approx(1.0)
+    assert timestep.error_scale(4 * timestep.N_REF) == pytest.approx(4.0**timestep.Q)
+    with pytest.raises(ValueError, match="contacts must be >= 1, got 0.5"):
+        timestep.error_scale(0.5)
+    load = dataclasses.replace(ChainScene(P=500e3, T=0.2e-6).impact_load(), contacts=None)
+    far = dataclasses.replace(load, contacts=4 * timestep.N_REF)
+    # the short pulse's step is set by the B term: dt ~ (B g)^(-1/2)
+    assert suggest_timestep(load, 1e-3) / suggest_timestep(far, 1e-3) == pytest.approx(
+        4.0 ** (timestep.Q / 2))
+    assert expected_error(far, 1e-7) == pytest.approx(4.0**timestep.Q * expected_error(load, 1e-7))
+
+
+def test_contacts_reached_bounds_the_front() -> None:
+    """The rule's estimate of the contacts the front crosses by t_end is at least what the
+    reference solution's front reaches (1 % of a contact's peak), on a fast short pulse and a
+    slow long one, and is capped by the chain."""
+    for scene in (ChainScene(n_beads=80, P=500e3, T=0.2e-6, t_end=150e-6),
+                  ChainScene(n_beads=80, P=2e3, T=100e-6, t_end=300e-6)):
+        ref = solve_scene(scene, rtol=1e-9)
+        reached = int(np.count_nonzero(ref.reached()))
+        estimate = scene.impact_load().contacts
+        assert estimate is not None
+        assert reached <= estimate < 79, (reached, estimate)
+        # an over-estimate, but not a wild one (front speeds 1.4-4 t_c per contact)
+        assert estimate < 4 * reached
+    assert ChainScene(n_beads=20, P=20e3, T=10e-6, t_end=1e-2).impact_load().contacts == 19

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -13,7 +14,7 @@ from granwave.core.adaptive import AdaptiveStep, adaptive_step
 from granwave.core.law import check_names
 from granwave.core.material import Material
 from granwave.core.scene import SceneData
-from granwave.core.timestep import ImpactLoad, resolve_timestep
+from granwave.core.timestep import ImpactLoad, contacts_reached, resolve_timestep
 
 PROFILES = ("uniform", "alternating", "tapered")
 
@@ -167,10 +168,13 @@ class ChainScene(SceneData):
         return [self.radius * self.taper**i for i in range(self.n_beads)]
 
     def impact_load(self) -> ImpactLoad:
-        """What the time-step rule needs: the law, the contacts along the chain, the pulse."""
+        """What the time-step rule needs: the law, the contacts along the chain, the pulse, and
+        how many contacts the front can cross by t_end (:func:`contacts_reached`)."""
         r = np.asarray(self.radii(), dtype=float)
-        return ImpactLoad(self.law(), self.material, np.column_stack([r[:-1], r[1:]]),
+        load = ImpactLoad(self.law(), self.material, np.column_stack([r[:-1], r[1:]]),
                           self.amplitude, self.T)
+        reach = contacts_reached(load, self.t_end, self.n_beads - 1)
+        return dataclasses.replace(load, contacts=reach)
 
     def variables(self, out: str) -> dict[str, str]:
         """The ``-var`` settings of ``inputs/chain.in`` for this scene, writing into ``out``."""

@@ -59,24 +59,38 @@ from granwave.core.law import ContactLaw
 from granwave.core.material import Material, reduced
 
 # error-model constants, refitted by benchmarks/timestep_study.py (docs/accuracy.md, issue 9)
-# with fix halfsine's exact impulses, to the largest peak error over every yielded contact whose
-# peak is final (41-59 per chain) of 30 60-bead chains (brass, steel-like R = 2 and 10 mm;
-# pulses 0.1-100 us; amplitudes from near yield to the paper's largest), dt/t_c 0.0025-0.16.
-# Before the refit (fix halfsine applying f(t_n)): A = 3.7, B = 1.0, C = 0.01.
+# with fix halfsine's exact impulses and the contacts-read factor error_scale divided out, to
+# the largest peak error over the first n final contacts (n = 8 ... all, 41-59) of 30 60-bead
+# chains (brass, steel-like R = 2 and 10 mm; pulses 0.1-100 us; amplitudes from near yield to
+# the paper's largest), dt/t_c 0.0025-0.16.
+# Before exact impulses (fix halfsine applying f(t_n)): A = 3.7, B = 1.0, C = 0.01; the first
+# refit, over all final contacts and without the contacts-read factor: A = 0, B = 2.3, C = 0.023.
 # A: the pulse term. With exact impulses no run needs one: runs with dt up to 20x T (T/dt =
 #    0.036) stay within the contact terms (fit: 0), so the pulse does not limit the step
 A = 0.0
-# B: largest error / (dt/t_c)^2 over the runs with dt >= 0.02 t_c (fit: 2.29, the 2 mm steel
-#    chain at 7 kN / 10 us; the 30 chains range from 0.10 to 2.29, median ~0.8)
-B = 2.3
-# C: largest (error - B (dt/t_c)^2) / (dt/t_c) of the printed runs below 0.02 t_c whose first
-#    contact loads past the area-law switch (the -1.6 % force jump; fit 0.023, the same chain);
-#    chains that stay below the switch show no O(dt) term
-C = 0.023
+# B: largest error / (g (dt/t_c)^2) over the runs with dt >= 0.02 t_c (fit: 3.28); per chain
+#    it ranges over 30x (0.1 to 3.3): the rule's step is a bound, loose on most chains
+B = 3.3
+# C: largest (error / g - B (dt/t_c)^2) / (dt/t_c) of the printed runs below 0.02 t_c whose
+#    first contact loads past the area-law switch (the -1.6 % force jump; fit 0.0251); chains
+#    that stay below the switch show no O(dt) term
+C = 0.025
 # fix halfsine's work tally (the trapezoidal rule on f v at full steps) with the pulse spread over
 # few steps: measured error of the work done on the paper's brass chain by 500 kN / 0.2 us,
 # 0.34-0.39 (dt/T)^4 for T/dt from 1.8 to 10 (docs/accuracy.md); the peaks are not affected
 WORK_TALLY = 0.4
+# the contacts-read factor (n / N_REF)^Q by which the B and C terms grow with the contacts the
+# wave crosses up to the farthest peak read (benchmarks/timestep_study.py, docs/accuracy.md):
+# the largest error over the first n final contacts grows as n^q, q = 1.08 (median over 242
+# runs; quartiles 0.70-1.44), so Q = 1; B and C above are fitted with it divided out, at every
+# prefix of 8-59 contacts; N_REF is a reference count (the fit's typical read)
+N_REF = 50.0
+Q = 1.0
+# the front's pace, in contact times t_c per contact: from the load to the farthest contact it
+# reached, 1.91-4.41 (median 2.89) over the 38 chains of the study and its held-out set (it
+# slows as the wave decays), so that contacts_reached over- rather than under-estimates how far
+# the wave gets
+TAU_FRONT = 1.9
 # the step a scene takes without dt or target_error: the paper's (Sect. 3.1)
 DEFAULT_TIMESTEP = 5e-9
 
@@ -103,6 +117,10 @@ class ImpactLoad:
     speed : float, optional
         For a striker: its speed (m/s) against the bead it hits; row 0 of ``pairs`` is then
         (striker radius, target radius), and ``P`` and ``T`` are 0.
+    contacts : float, optional
+        How many contacts the wave crosses up to the farthest peak read (e.g. from
+        :func:`contacts_reached`); the error grows with it (:func:`error_scale`). None: the
+        study's :data:`N_REF`.
     """
 
     law: ContactLaw
@@ -111,8 +129,11 @@ class ImpactLoad:
     P: float
     T: float
     speed: float | None = None
+    contacts: float | None = None
 
     def __post_init__(self) -> None:
+        if self.contacts is not None and not self.contacts >= 1:
+            raise ValueError(f"contacts (the contacts read) must be >= 1, got {self.contacts}")
         if self.speed is None:
             if not (self.P > 0 and self.T > 0):
                 raise ValueError(f"a pulse load needs P > 0 and T > 0, got P = {self.P}, "
@@ -227,6 +248,31 @@ def contact_time(load: ImpactLoad, force: float | None = None) -> float:
     return best
 
 
+def error_scale(contacts: float | None) -> float:
+    """How much larger the error of the B and C terms is when the wave is read over
+    ``contacts`` contacts than over the study's :data:`N_REF`: ``(contacts / N_REF)^Q``
+    (1 for None)."""
+    if contacts is None:
+        return 1.0
+    if not contacts >= 1:
+        raise ValueError(f"contacts must be >= 1, got {contacts}")
+    return float((contacts / N_REF) ** Q)
+
+
+def contacts_reached(load: ImpactLoad, t_end: float, available: float) -> float:
+    """Contacts the front can cross by ``t_end``, at most ``available`` (at least 1).
+
+    The front takes at least :data:`TAU_FRONT` contact times ``t_c`` (:func:`contact_time`, at
+    the expected peak force) per contact, so ``t_end / (TAU_FRONT t_c)`` bounds how far it
+    gets: an over-estimate for a decaying wave, whose later contacts are softer and slower.
+    """
+    if not t_end > 0:
+        raise ValueError(f"t_end must be > 0, got {t_end}")
+    if not available >= 1:
+        raise ValueError(f"available contacts must be >= 1, got {available}")
+    return float(min(available, max(1.0, t_end / (TAU_FRONT * contact_time(load)))))
+
+
 def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
                      constants: Sequence[float] | None = None) -> float:
     """A time step whose peak-force error should stay at or below ``target_error`` (s).
@@ -254,6 +300,8 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
     if not 0 < target_error < 1:
         raise ValueError(f"target_error must be in (0, 1), got {target_error}")
     a, b, c = (A, B, C) if constants is None else constants
+    g = error_scale(load.contacts)
+    b, c = b * g, c * g
     tc = contact_time(load)
     steps = [min(math.sqrt(target_error / b), MAX_FRACTION_TC) * tc]
     if a > 0 and load.pulse:
@@ -276,7 +324,8 @@ def expected_error(load: ImpactLoad, dt: float,
     a, b, c = (A, B, C) if constants is None else constants
     y = dt / contact_time(load)
     pulse = a * (dt / load.T) ** 2 if load.pulse else 0.0
-    return pulse + b * y**2 + (c * y if load.crosses_jump else 0.0)
+    contact = b * y**2 + (c * y if load.crosses_jump else 0.0)
+    return pulse + error_scale(load.contacts) * contact
 
 
 def resolve_timestep(dt: float | None, target_error: float | None,
