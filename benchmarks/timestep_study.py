@@ -48,6 +48,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from granwave.chain import run_scene
+from granwave.chain.calibrate import calibrated_scene
 from granwave.chain.reference import alpha_max_from_dump, peak_force, solve_scene
 from granwave.chain.scene import ChainScene
 from granwave.core.logs import loop_time
@@ -381,12 +382,20 @@ def held_out(work: Path, target: float = 1e-3) -> list[dict[str, object]]:
         unread = dataclasses.replace(load, contacts=None)
         old = suggest_timestep(unread, target, OLD_CONSTANTS)
         flat = suggest_timestep(unread, target, FLAT_CONSTANTS)
+        t0 = time.perf_counter()
         err, _ = lammps_error(scene, ref, dt, work)
+        rule_wall = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        _, cal = calibrated_scene(scene, target, work)
+        pilot_wall = time.perf_counter() - t0
+        cal_err, _ = lammps_error(scene, ref, cal.dt, work)
         best = largest_passing(scene, ref, target, dt, work)
         row = {"chain": name, "T_us": scene.T * 1e6, "tc_us": contact_time(load) * 1e6,
                "final": int(ref.final.size), "reach": int(ref.final[-1] + 1),
                "contacts": float(load.contacts or 0.0), "old_dt_ns": old * 1e9,
-               "flat_dt_ns": flat * 1e9, "dt_ns": dt * 1e9, "err": err, "best_ns": best * 1e9}
+               "flat_dt_ns": flat * 1e9, "dt_ns": dt * 1e9, "err": err, "best_ns": best * 1e9,
+               "cal_dt_ns": cal.dt * 1e9, "cal_err": cal_err, "cal_estimate": cal.expected_error,
+               "pilot_runs": len(cal.runs), "pilot_over_rule_run": pilot_wall / rule_wall}
         print(row, flush=True)
         out.append(row)
     return out
@@ -503,6 +512,15 @@ def main(argv: list[str] | None = None) -> int:
                          f"{h['flat_dt_ns']:.3g} | {h['dt_ns']:.3g} | {h['err']:.2e} | "
                          f"{h['err'] / 1e-3:.2f} | {h['best_ns']:.3g} | "
                          f"{h['best_ns'] / h['dt_ns']:.2f} |")
+        lines += ["", "### The same chains with the calibrated step (`calibrated_scene`)", "",
+                  "| chain | calibrated dt (ns) | pilot runs | pilot wall / one run at the rule's "
+                  "step | estimated error | error | error / target | largest dt meeting 1e-3 "
+                  "(ns) | largest / calibrated |", "|---|---|---|---|---|---|---|---|---|"]
+        for h in table:
+            lines.append(f"| {h['chain']} | {h['cal_dt_ns']:.3g} | {h['pilot_runs']} | "
+                         f"{h['pilot_over_rule_run']:.2f} | {h['cal_estimate']:.2e} | "
+                         f"{h['cal_err']:.2e} | {h['cal_err'] / 1e-3:.2f} | {h['best_ns']:.3g} | "
+                         f"{h['best_ns'] / h['cal_dt_ns']:.2f} |")
     (args.out / "timestep_study.md").write_text("\n".join(lines) + "\n")
     figure(rows, args.out / "timestep_study.png", current)
     print(f"wrote {args.out}/timestep_study.{{csv,md,png}} in {time.perf_counter() - start:.0f} s")

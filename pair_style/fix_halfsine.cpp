@@ -24,7 +24,7 @@ static constexpr double MIN_PULSE_STEPS = 20.0;
 
 FixHalfSine::FixHalfSine(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), amplitude(0.0), duration(0.0), dim(0), force_now(0.0),
-    power_before(0.0), work_here(0.0), force_step(-1), window_lo(0.0), delivered(0.0),
+    v_before(0.0), v_mid(0.0), dt_step(0.0), work_here(0.0), force_step(-1), window_lo(0.0), delivered(0.0),
     dt_window(0.0)
 {
   if (narg != 5 && narg != 7)
@@ -55,7 +55,7 @@ FixHalfSine::FixHalfSine(LAMMPS *lmp, int narg, char **arg) :
 
 int FixHalfSine::setmask()
 {
-  return FixConst::POST_FORCE | FixConst::END_OF_STEP;
+  return FixConst::POST_INTEGRATE | FixConst::POST_FORCE | FixConst::END_OF_STEP;
 }
 
 /* ----------------------------------------------------------------------
@@ -76,13 +76,13 @@ void FixHalfSine::init()
 }
 
 /* ----------------------------------------------------------------------
-   apply the force of the current time; start the work integral's step
+   apply the force of the current time; the velocities the next kick starts from
 ------------------------------------------------------------------------- */
 
 void FixHalfSine::setup(int vflag)
 {
   post_force(vflag);
-  power_before = local_power();
+  v_before = local_velocity();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -142,7 +142,6 @@ void FixHalfSine::reset_dt()
     for (int i = 0; i < atom->nlocal; i++)
       if (mask[i] & groupbit) f[i][dim] += change;
   }
-  power_before = local_power();
 }
 
 /* ----------------------------------------------------------------------
@@ -162,27 +161,40 @@ double FixHalfSine::pulse_mean(double a, double b) const
 }
 
 /* ----------------------------------------------------------------------
-   work += dt/2 (f v before + f v now), with full-step velocities and the dt
-   of the step just taken (even if a later fix has changed it since)
+   after the step's first half kick (with the force of the previous step,
+   or the rest of its window after a dt change): its work
+------------------------------------------------------------------------- */
+
+void FixHalfSine::post_integrate()
+{
+  dt_step = update->dt;
+  if (force_now == 0.0) return;
+  v_mid = local_velocity();
+  work_here += force_now * 0.25 * dt_step * (v_before + v_mid);
+}
+
+/* ----------------------------------------------------------------------
+   after the second half kick (with this step's force): its work, with the
+   step's dt even if a later fix has changed it since
 ------------------------------------------------------------------------- */
 
 void FixHalfSine::end_of_step()
 {
-  const double power_now = local_power();
-  work_here += 0.5 * dt_window * (power_before + power_now);    // this step's dt
-  power_before = power_now;
+  if (force_now == 0.0) return;    // the pulse is over (the first kick's work is in)
+  const double v_now = local_velocity();
+  work_here += force_now * 0.25 * dt_step * (v_mid + v_now);
+  v_before = v_now;
 }
 
 /* ---------------------------------------------------------------------- */
 
-double FixHalfSine::local_power() const
+double FixHalfSine::local_velocity() const
 {
-  if (force_now == 0.0) return 0.0;
   double **v = atom->v;
   const int *mask = atom->mask;
   double sum = 0.0;
   for (int i = 0; i < atom->nlocal; i++)
-    if (mask[i] & groupbit) sum += force_now * v[i][dim];
+    if (mask[i] & groupbit) sum += v[i][dim];
   return sum;
 }
 
@@ -200,7 +212,7 @@ double FixHalfSine::compute_scalar()
 /* ----------------------------------------------------------------------
    restart: a NaN marker, the work done so far and the window of the last
    step's force (so that a restart where dt changed continues it exactly);
-   the step's f.v is rebuilt in setup. Files with the work alone (no marker)
+   the velocities the next kick starts from are rebuilt in setup. Files with the work alone (no marker)
    are read too.
 ------------------------------------------------------------------------- */
 

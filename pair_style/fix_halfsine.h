@@ -19,6 +19,7 @@ class FixHalfSine : public Fix {
   void init() override;
   void setup(int) override;
   void post_force(int) override;
+  void post_integrate() override;
   void end_of_step() override;
   void reset_dt() override;
   double compute_scalar() override;
@@ -29,8 +30,12 @@ class FixHalfSine : public Fix {
   double amplitude, duration;    // P (force) and T (time)
   int dim;                       // 0, 1, 2 for x, y, z
   double force_now;              // force applied on this step
-  double power_before;           // sum of f.v over owned group atoms, previous step
-  double work_here;              // work done on owned atoms so far (trapezoidal rule)
+  // the work of each half kick, f dt/2 times the mean of the velocities before and after it
+  // (summed over the owned group atoms): the kinetic energy the kick gives, exactly
+  double v_before;               // sum of v over owned group atoms before the step's first kick
+  double v_mid;                  // the same between the step's two half kicks
+  double dt_step;                // the step's dt (a later fix may change it at end_of_step)
+  double work_here;              // work done on owned atoms so far
 
   // the Verlet window of the force of step force_step (for a dt changed between steps, as
   // fix dt/gran_ep does): it starts at window_lo, its first half kick took dt_window / 2 and
@@ -38,7 +43,7 @@ class FixHalfSine : public Fix {
   bigint force_step;
   double window_lo, delivered, dt_window;
 
-  double local_power() const;
+  double local_velocity() const;
   double pulse_mean(double a, double b) const;
   double rest_of_window(double t) const;
 };

@@ -135,8 +135,6 @@ def test_rule_steps_are_not_flagged(tmp_path: Path) -> None:
     flagged = [str(c.message) for c in caught if "resolves the pulse" in str(c.message)
                or "Fix halfsine: the pulse lasts" in str(c.message)]
     assert not flagged
-    # (the energy tally's own warning at 1.8 steps per pulse stays: it is true)
-    assert any("work tally" in str(c.message) for c in caught)
     with pytest.warns(UserWarning, match="for a chosen peak-force accuracy give target_error"):
         given = ChainScene(n_beads=10, P=500e3, T=0.2e-6, dt=auto.dt, t_end=5e-6,
                            sample_every=5)

@@ -122,10 +122,8 @@ def peak_errors(scene: ChainScene, workdir: Path) -> tuple[float, np.ndarray]:
     running alpha_max only once a contact yields), and those contacts."""
     ref = solve_scene(scene, rtol=1e-11)
     res = run_scene(scene, workdir)
-    # a sanity check only: the rule bounds peak forces, not the energy tally; with the pulse
-    # within one or two steps (the paper's 0.2 us pulse at 112 ns) fix halfsine's trapezoidal
-    # work tally closes the balance to 3.4e-2 only (docs/accuracy.md)
-    assert res.energy_closure() < 0.1
+    # the energy balance closes at the rule's step too (fix halfsine's exact per-kick tally)
+    assert res.energy_closure() < 1e-3
     am = alpha_max_from_dump(workdir / "contacts.dump", scene.n_beads - 1)
     model = ref.model
     lmp = np.array([peak_force(model.law, float(model.rstar[k]), float(am[k]))
@@ -194,22 +192,20 @@ def test_rule_meets_its_target_on_held_out_chains(name: str, tmp_path: Path) -> 
 
 
 @pytest.mark.filterwarnings("ignore:the time step dt")
-def test_target_error_warns_of_the_work_tally_with_the_step_that_would_do() -> None:
-    """A pulse spread over ~2 steps has exact impulse and peaks, but fix halfsine's work tally
-    is off by ~0.4 (dt/T)^4 (3.3e-2 measured at 112 ns for 0.2 us): target_error says so."""
-    short = ChainScene(P=500e3, T=0.2e-6)
-    dt = suggest_timestep(short.impact_load(), 1e-3)
-    assert dt > 0.5 * short.T
-    # (1e-3 / 0.4)^(1/4) T = 0.2236 T
-    tally = f"off by about {timestep.WORK_TALLY * (dt / short.T) ** 4:.1e} of the work; "
-    with pytest.warns(UserWarning, match=tally + "dt = 4.472e-08 s"):
-        short.with_(dt=None, target_error=1e-3)
-    # the long pulse spreads over 112 steps: no such warning
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        ChainScene(P=20e3, T=10e-6, target_error=1e-3)
+@pytest.mark.filterwarnings("ignore:LAMMPS WARNING. Fix halfsine")
+def test_energy_closes_with_the_pulse_inside_one_step(tmp_path: Path) -> None:
+    """fix halfsine tallies each half kick's work exactly (f dt/2 times the mean velocity
+    across it): with the paper's 0.2 us pulse within 1.8 and 0.35 steps the balance closes as
+    it does at 5 ns up to Verlet's contact error (measured 7.7e-6 at 112 ns, 1.5e-4 at 580 ns;
+    the trapezoidal tally on full-step f v it replaced was off by 3.4e-2 at 112 ns), and the
+    work is the kinetic energy I^2 / 2 m1 of a free bead to the contact's push-back (1e-5)."""
+    for dt, closure in ((112e-9, 3e-5), (580e-9, 5e-4)):
+        scene = ChainScene(n_beads=40, P=500e3, T=0.2e-6, t_end=100e-6, dt=dt, thermo_every=10)
+        result = run_scene(scene, tmp_path / f"{dt:g}", window_contacts=0)
+        assert result.energy_closure() < closure
+        impulse = 2 * scene.P * scene.T / math.pi
+        free = impulse**2 / (2 * float(scene.material.bead_mass(scene.radius)))
+        assert result.thermo["v_work"][-1] == pytest.approx(free, rel=1e-5)
 
 
 def test_striker_peak_force_is_hertz_impact() -> None:

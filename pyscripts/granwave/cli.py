@@ -18,6 +18,7 @@ import argparse
 import json
 import sys
 import time
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -128,6 +129,13 @@ def _parser() -> argparse.ArgumentParser:
                    help="adapt the time step during the run (fix dt/gran_ep) from the stiffest "
                         "contact and the pulse, for a 1e-3 peak-force error; --dt is the "
                         "first step")
+    p.add_argument("--target-error", metavar="E", type=_positive_float, default=None,
+                   help="take the time step the rule gives for this largest relative "
+                        "peak-force error (instead of --dt; docs/accuracy.md)")
+    p.add_argument("--calibrate", action="store_true",
+                   help="with --target-error: measure the step on this chain by step doubling "
+                        "(two or more short pilot runs at coarse steps) instead of taking the "
+                        "rule's bound, which is finer than needed on most chains")
     load = p.add_mutually_exclusive_group()
     load.add_argument("--P", type=_positive_float, default=None,
                       help="pulse amplitude (N); default 20e3 unless --impulse is given")
@@ -306,15 +314,32 @@ def _packing(args: argparse.Namespace) -> int:
 
 
 def _chain(args: argparse.Namespace) -> int:
-    from granwave.chain import ChainScene, run_with_progress
+    from granwave.chain import ChainScene, calibrated_scene, run_with_progress
+    from granwave.chain.calibrate import PILOT_WARNINGS
     from granwave.chain.run import WINDOW_CONTACTS
+    from granwave.core.timestep import DEFAULT_TIMESTEP
 
     load = {"impulse": args.impulse, "P": None} if args.impulse else {"P": args.P or 20e3}
+    if args.calibrate and args.target_error is None:
+        raise UsageError("--calibrate needs --target-error E (the error to calibrate for)")
+    if args.calibrate and args.adaptive:
+        raise UsageError("--calibrate measures a fixed step: it cannot be used with --adaptive")
+    # --dt's default gives way to --target-error (a --dt given with it must agree)
+    dt = None if args.target_error is not None and args.dt == DEFAULT_TIMESTEP else args.dt
     try:
         scene = ChainScene(n_beads=args.beads, model=args.model, pag_form=args.pag_form,
-                           dt=args.dt, t_end=args.t_end, sample_every=args.sample_every,
-                           thermo_every=max(1, round(args.t_end / args.dt / 200)), T=args.T,
+                           dt=dt, target_error=None if args.calibrate else args.target_error,
+                           t_end=args.t_end, sample_every=args.sample_every, T=args.T,
                            adaptive=args.adaptive, **load)
+        if args.calibrate:
+            scene, calibration = calibrated_scene(scene, args.target_error, progress=print)
+            for message in PILOT_WARNINGS:      # true of a measured step, and not useful
+                warnings.filterwarnings("ignore", message=message)
+            print(f"granwave chain: calibrated dt = {calibration.dt:.4g} s for target_error "
+                  f"{args.target_error:g} (the rule's bound: {calibration.rule_dt:.4g} s; "
+                  f"expected error {calibration.expected_error:.2g})")
+        assert scene.dt is not None
+        scene = scene.with_(thermo_every=max(1, round(args.t_end / scene.dt / 200)))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     start = time.perf_counter()

@@ -3,8 +3,9 @@
 >>> from granwave.chain import ChainScene, run_scene   # doctest: +SKIP
 """
 
+from granwave.chain.calibrate import calibrated_scene
 from granwave.chain.results import ChainResult
 from granwave.chain.run import run_scene, run_with_progress
 from granwave.chain.scene import ChainScene
 
-__all__ = ["ChainResult", "ChainScene", "run_scene", "run_with_progress"]
+__all__ = ["ChainResult", "ChainScene", "calibrated_scene", "run_scene", "run_with_progress"]

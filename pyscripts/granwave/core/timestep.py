@@ -38,16 +38,18 @@ slowly with the force: ``t_c`` changes by ~1.3x between 7 and 20 kN for brass).
     dt = min(sqrt(e/B) t_c, (e/C) t_c [jump], sqrt(e/A) T and T/4 [if A > 0], t_c/2)
 
 (the sum of the terms is then at most 2 e; in practice one term dominates).
-:func:`expected_error` gives the bound at a given step. The energy balance is another matter:
-with the pulse spread over few steps, ``fix halfsine``'s work tally is off by about
-``WORK_TALLY (dt/T)^4``, which :func:`resolve_timestep` warns about with the step that keeps it
-within the target.
+:func:`expected_error` gives the bound at a given step, and ``B`` and ``C`` grow with the
+contacts read (:func:`error_scale`). The energy balance holds at any of these steps: ``fix
+halfsine`` tallies the work of each half kick exactly, however few steps the pulse spans.
+
+The rule is a bound: the study's chains have error constants spread over 30x, so on most
+scenes its step is finer than needed; :mod:`granwave.core.calibrate` measures the step on the
+scene instead.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -75,10 +77,6 @@ B = 3.3
 #    first contact loads past the area-law switch (the -1.6 % force jump; fit 0.0251); chains
 #    that stay below the switch show no O(dt) term
 C = 0.025
-# fix halfsine's work tally (the trapezoidal rule on f v at full steps) with the pulse spread over
-# few steps: measured error of the work done on the paper's brass chain by 500 kN / 0.2 us,
-# 0.34-0.39 (dt/T)^4 for T/dt from 1.8 to 10 (docs/accuracy.md); the peaks are not affected
-WORK_TALLY = 0.4
 # the contacts-read factor (n / N_REF)^Q by which the B and C terms grow with the contacts the
 # wave crosses up to the farthest peak read (benchmarks/timestep_study.py, docs/accuracy.md):
 # the largest error over the first n final contacts grows as n^q, q = 1.08 (median over 242
@@ -353,16 +351,7 @@ def _resolved(dt: float | None, target_error: float | None,
               load: Callable[[], ImpactLoad]) -> float:
     if target_error is None:
         return DEFAULT_TIMESTEP if dt is None else dt
-    impact = load()
-    suggested = suggest_timestep(impact, target_error)
-    work_dt = (target_error / WORK_TALLY) ** 0.25 * impact.T
-    if impact.pulse and suggested > work_dt:
-        warnings.warn(
-            f"dt = {suggested:.4g} s meets target_error = {target_error:g} for the peak forces, "
-            f"but spreads the pulse T = {impact.T:.4g} s over {impact.T / suggested:.3g} steps: "
-            "fix halfsine's work tally, and so the energy balance, is then off by about "
-            f"{WORK_TALLY * (suggested / impact.T) ** 4:.1e} of the work; dt = {work_dt:.4g} s "
-            "would keep it within the target", stacklevel=5)
+    suggested = suggest_timestep(load(), target_error)
     if dt is not None and dt != suggested:
         raise ValueError(f"contradictory time step: dt = {dt} s, but target_error = "
                          f"{target_error} asks for dt = {suggested} s; give one of them")

@@ -1,0 +1,129 @@
+"""A time step measured on the scene itself: step doubling on the peak forces.
+
+The rule behind ``target_error`` (:mod:`granwave.core.timestep`) is a bound: its constants are
+the largest error ratios over the study's chains, whose own ratios spread over 30x (the error
+depends on how the wave decays and where trailing waves merge, which no rule knows before the
+run). So on most scenes its step is finer than needed. :func:`calibrate` measures instead.
+Velocity Verlet's peak-force error is ``P(h) - P* ~ c h^2``, so two runs at ``2h`` and ``h``
+estimate the error at ``h`` as ``|P(2h) - P(h)| / 3`` (Richardson), per contact; the largest
+over the contacts compared, ``e(h)``, sets the step ``h sqrt(SAFETY target / e(h))``, at most
+``2h`` (the coarser run, whose error is then about ``4 e(h) <= SAFETY target``): no step beyond
+the ones measured.
+
+The pilot starts at ``h = START`` times the rule's step (runs at 8x and 4x: 3/8 of the cost of
+one run at the rule's step) and halves ``h`` while the estimate is outside the range where
+``h^2`` holds (``e(h) > OUT_OF_RANGE * target``), at most :data:`MAX_HALVINGS` times. What
+``measure`` compares is the scene's business (:func:`granwave.chain.calibrate.calibrated_scene`:
+the yielded contacts whose peak is final before 0.8 t_end, as in the time-step study).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+# aim at this fraction of the target (the estimate scatters by ~2x between neighbouring steps)
+SAFETY = 0.5
+# the pilot's finer step, in multiples of the rule's step
+START = 4.0
+# an estimate above this multiple of the target is outside the h^2 range: halve h
+OUT_OF_RANGE = 10.0
+MAX_HALVINGS = 4
+
+# a run at a step: peak force of every contact, and which contacts to compare (final peaks)
+Measure = Callable[[float], tuple[NDArray[np.float64], NDArray[np.bool_]]]
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The measured step and how it was found.
+
+    Attributes
+    ----------
+    dt : float
+        The step for the target (s).
+    rule_dt : float
+        The rule's step it started from (s).
+    error : float
+        The estimated largest relative peak-force error at :attr:`fine_dt`.
+    fine_dt : float
+        The finer pilot step the estimate is for (s); the coarser one is twice it.
+    compared : int
+        Contacts compared.
+    runs : list of float
+        The pilot steps run (s), in order.
+    """
+
+    dt: float
+    rule_dt: float
+    error: float
+    fine_dt: float
+    compared: int
+    runs: list[float] = field(default_factory=list)
+
+    @property
+    def expected_error(self) -> float:
+        """The error expected at :attr:`dt`: ``e(h) (dt / h)^2``."""
+        return self.error * (self.dt / self.fine_dt) ** 2
+
+
+def richardson(coarse: tuple[NDArray[np.float64], NDArray[np.bool_]],
+               fine: tuple[NDArray[np.float64], NDArray[np.bool_]]) -> tuple[float, int]:
+    """Largest ``|P(2h) / P(h) - 1| / 3`` over the contacts both runs compare, and their number.
+
+    Raises
+    ------
+    ValueError
+        If the runs have different contacts, or none to compare.
+    """
+    (pc, kc), (pf, kf) = coarse, fine
+    if pc.shape != pf.shape:
+        raise ValueError(f"the two runs have {pc.size} and {pf.size} contacts")
+    keep = kc & kf & (pf > 0)
+    if not keep.any():
+        raise ValueError("no contact to compare: calibration needs contacts that yield and "
+                         "whose peak is final before 0.8 t_end (lengthen t_end, or raise the "
+                         "load above yield)")
+    return float(np.max(np.abs(pc[keep] / pf[keep] - 1.0)) / 3.0), int(keep.sum())
+
+
+def calibrate(rule_dt: float, target: float, measure: Measure,
+              progress: Callable[[str], None] | None = None) -> Calibration:
+    """The step whose largest peak-force error is about ``SAFETY * target``, by step doubling.
+
+    Parameters
+    ----------
+    rule_dt : float
+        The rule's step for ``target`` (s), where the pilot starts.
+    target : float
+        Largest relative peak-force error wanted, in (0, 1).
+    measure : callable
+        ``measure(dt)`` runs the scene at ``dt`` and returns the peak force of every contact and
+        a mask of the contacts to compare.
+    progress : callable, optional
+        Called with a line of text after each pilot run.
+    """
+    if not 0 < target < 1:
+        raise ValueError(f"target_error must be in (0, 1), got {target}")
+    if not rule_dt > 0:
+        raise ValueError(f"rule_dt must be > 0, got {rule_dt}")
+    h = START * rule_dt
+    runs = [2.0 * h, h]
+    coarse, fine = measure(2.0 * h), measure(h)
+    error, compared = richardson(coarse, fine)
+    for _ in range(MAX_HALVINGS):
+        if progress:
+            progress(f"calibrate: dt = {h:.4g} s, estimated error {error:.3g} "
+                     f"over {compared} contacts")
+        if error <= OUT_OF_RANGE * target:
+            break
+        h /= 2.0
+        runs.append(h)
+        coarse, fine = fine, measure(h)
+        error, compared = richardson(coarse, fine)
+    dt = 2.0 * h if error == 0 else min(2.0 * h, h * math.sqrt(SAFETY * target / error))
+    return Calibration(dt, rule_dt, error, h, compared, runs)

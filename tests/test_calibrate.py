@@ -1,0 +1,98 @@
+"""The measured time step (granwave.core.calibrate, granwave.chain.calibrate)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granwave.chain import ChainScene, calibrated_scene, run_scene
+from granwave.chain.reference import alpha_max_from_dump, peak_force, solve_scene
+from granwave.core import calibrate as cal
+from granwave.core.timestep import suggest_timestep
+
+
+def quadratic(c: np.ndarray, exact: np.ndarray, runs: list[float]):
+    """A measure whose peaks are exactly P* (1 + c h^2): Richardson is then exact."""
+
+    def measure(h: float) -> tuple[np.ndarray, np.ndarray]:
+        runs.append(h)
+        return exact * (1.0 + c * h**2), np.ones(exact.size, dtype=bool)
+
+    return measure
+
+
+def test_step_doubling_is_exact_on_a_quadratic_error() -> None:
+    """With P(h) = P* (1 + c h^2) the estimate is max |c| h^2 to round-off, and the step gives
+    SAFETY x target (here below 2h, so not capped)."""
+    c = np.array([8e10, -2e11, 1e10])          # largest error 3.2e-4 at h = 4e-8: dt = 1.25 h
+    exact = np.array([10.0, 20.0, 30.0])
+    runs: list[float] = []
+    rule = 1e-8
+    result = cal.calibrate(rule, 1e-3, quadratic(c, exact, runs))
+    h = cal.START * rule
+    assert runs == [2 * h, h]
+    # |(1 + 4 c h^2) / (1 + c h^2) - 1| / 3 = |c| h^2 / (1 + c h^2): exact to O(c h^2)^2
+    assert result.error == pytest.approx(2e11 * h**2, rel=2e11 * h**2 * 1.01)
+    assert h < result.dt < 2 * h
+    true = 2e11 * result.dt**2
+    assert true == pytest.approx(cal.SAFETY * 1e-3, rel=2e-3)
+    assert result.expected_error == pytest.approx(cal.SAFETY * 1e-3)
+
+
+def test_step_doubling_halves_out_of_range_and_caps_at_the_coarse_step() -> None:
+    exact = np.array([1.0, 2.0])
+    # a large error: estimates above OUT_OF_RANGE x target make it halve h
+    runs: list[float] = []
+    result = cal.calibrate(1e-8, 1e-3, quadratic(np.array([1e15, 0.0]), exact, runs))
+    assert len(runs) > 2 and runs[2] == runs[1] / 2
+    assert result.dt < 1e-8             # the rule's step would not do: the measurement says so
+    assert 1e15 * result.dt**2 == pytest.approx(cal.SAFETY * 1e-3, rel=0.05)
+    # a tiny error: no step beyond the coarser run's
+    runs = []
+    result = cal.calibrate(1e-8, 1e-3, quadratic(np.array([1e3, 0.0]), exact, runs))
+    assert result.dt == runs[0] == 2 * cal.START * 1e-8
+
+
+def test_bad_calibrations_are_refused() -> None:
+    none = np.zeros(2, dtype=bool)
+    with pytest.raises(ValueError, match="no contact to compare"):
+        cal.richardson((np.ones(2), none), (np.ones(2), none))
+    with pytest.raises(ValueError, match="the two runs have 2 and 3 contacts"):
+        cal.richardson((np.ones(2), ~none), (np.ones(3), np.ones(3, dtype=bool)))
+    with pytest.raises(ValueError, match=r"target_error must be in \(0, 1\), got 2"):
+        cal.calibrate(1e-8, 2.0, lambda h: (np.ones(1), np.ones(1, dtype=bool)))
+    with pytest.raises(ValueError, match="a hertz chain has none"):
+        calibrated_scene(ChainScene(model="hertz"), 1e-3)
+
+
+@pytest.mark.filterwarnings("ignore:dt = .* spreads the pulse")
+@pytest.mark.filterwarnings("ignore:LAMMPS WARNING. Fix halfsine")
+def test_calibrated_step_meets_the_target_against_the_reference(tmp_path: Path) -> None:
+    """A held-out chain (steel-like 5 mm beads, 2 kN / 5 us: the rule's step is ~5x finer than
+    needed there): the calibrated step is coarser than the rule's and its largest peak error
+    against the independent reference (DOP853) is within the target; SAFETY aims at half of
+    it and the estimate scatters by ~2x, so 0.1-1x of the target is the band asserted."""
+    from granwave.core.material import Material
+
+    steel = Material(E=200e9, nu=0.30, sigma_y=1e9, rho=7800.0)
+    scene = ChainScene(n_beads=40, radius=5e-3, material=steel, P=2e3, T=5e-6, t_end=400e-6)
+    measured, result = calibrated_scene(scene, 1e-3, tmp_path)
+    rule = suggest_timestep(scene.impact_load(), 1e-3)
+    assert measured.dt == result.dt > 2 * rule
+    run = measured.with_(sample_every=max(1, round(2e-6 / result.dt)))
+    run_scene(run, tmp_path / "run", window_contacts=0)
+    ref = solve_scene(scene, rtol=1e-11)
+    am = alpha_max_from_dump(tmp_path / "run" / "contacts.dump", scene.n_beads - 1)
+    law = scene.law()
+    rstar = scene.radius / 2
+    peaks = ref.peak_forces()
+    peaked_at = ref.t[np.argmax(ref.alpha, axis=0)]
+    final = np.flatnonzero(ref.reached() & (peaks > 1.01 * law.force_y(rstar))
+                           & (peaked_at < 0.8 * scene.t_end))
+    assert final.size >= 10
+    err = max(abs(peak_force(law, rstar, float(am[k])) / peaks[k] - 1.0) for k in final)
+    assert 0.1e-3 <= err <= 1e-3, f"{err:.2e} at dt = {result.dt:.3g} s"
+    assert math.isfinite(result.expected_error)
