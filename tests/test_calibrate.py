@@ -68,7 +68,7 @@ def test_bad_calibrations_are_refused() -> None:
         calibrated_scene(ChainScene(model="hertz"), 1e-3)
 
 
-@pytest.mark.filterwarnings("ignore:dt = .* spreads the pulse")
+@pytest.mark.filterwarnings("ignore:the time step dt")
 @pytest.mark.filterwarnings("ignore:LAMMPS WARNING. Fix halfsine")
 def test_calibrated_step_meets_the_target_against_the_reference(tmp_path: Path) -> None:
     """A held-out chain (steel-like 5 mm beads, 2 kN / 5 us: the rule's step is ~5x finer than
