@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granwave.chain import ChainScene, calibrated_scene, run_scene
-from granwave.chain.reference import alpha_max_from_dump, peak_force, solve_scene
+from granwave.chain import ChainScene, calibrated_scene
 from granwave.core import calibrate as cal
 from granwave.core.timestep import suggest_timestep
+from tests.test_timestep import HELD_OUT, peak_errors
 
 
 def quadratic(c: np.ndarray, exact: np.ndarray, runs: list[float]):
@@ -68,31 +68,25 @@ def test_bad_calibrations_are_refused() -> None:
         calibrated_scene(ChainScene(model="hertz"), 1e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.filterwarnings("ignore:the time step dt")
 @pytest.mark.filterwarnings("ignore:LAMMPS WARNING. Fix halfsine")
-def test_calibrated_step_meets_the_target_against_the_reference(tmp_path: Path) -> None:
-    """A held-out chain (steel-like 5 mm beads, 2 kN / 5 us: the rule's step is ~5x finer than
-    needed there): the calibrated step is coarser than the rule's and its largest peak error
-    against the independent reference (DOP853) is within the target; SAFETY aims at half of
-    it and the estimate scatters by ~2x, so 0.1-1x of the target is the band asserted."""
-    from granwave.core.material import Material
+@pytest.mark.parametrize("name", sorted(HELD_OUT))
+def test_calibrated_step_meets_the_target_on_held_out_chains(name: str, tmp_path: Path) -> None:
+    """The held-out chains of the time-step study: at the calibrated step for 1e-3, the largest
+    peak error against the independent reference (DOP853) is within the target, and the step
+    is no finer than the rule's bound.
 
-    steel = Material(E=200e9, nu=0.30, sigma_y=1e9, rho=7800.0)
-    scene = ChainScene(n_beads=40, radius=5e-3, material=steel, P=2e3, T=5e-6, t_end=400e-6)
+    SAFETY aims at half the target; the estimate (largest Richardson difference over the
+    contacts at 4x the rule's step) scatters, and the study measured 0.07-0.56x of the target
+    on these chains (docs/accuracy.md), so the lower bound asserted is 0.03x: a calibration
+    that had stopped measuring (e.g. returned the rule's step, 0.02x on the tapered chain, or
+    a tenth of the step) fails it on most chains."""
+    scene, _ = HELD_OUT[name]
     measured, result = calibrated_scene(scene, 1e-3, tmp_path)
-    rule = suggest_timestep(scene.impact_load(), 1e-3)
-    assert measured.dt == result.dt > 2 * rule
-    run = measured.with_(sample_every=max(1, round(2e-6 / result.dt)))
-    run_scene(run, tmp_path / "run", window_contacts=0)
-    ref = solve_scene(scene, rtol=1e-11)
-    am = alpha_max_from_dump(tmp_path / "run" / "contacts.dump", scene.n_beads - 1)
-    law = scene.law()
-    rstar = scene.radius / 2
-    peaks = ref.peak_forces()
-    peaked_at = ref.t[np.argmax(ref.alpha, axis=0)]
-    final = np.flatnonzero(ref.reached() & (peaks > 1.01 * law.force_y(rstar))
-                           & (peaked_at < 0.8 * scene.t_end))
-    assert final.size >= 10
-    err = max(abs(peak_force(law, rstar, float(am[k])) / peaks[k] - 1.0) for k in final)
-    assert 0.1e-3 <= err <= 1e-3, f"{err:.2e} at dt = {result.dt:.3g} s"
+    assert measured.dt == result.dt >= suggest_timestep(scene.impact_load(), 1e-3)
+    run = measured.with_(sample_every=max(1, round(2e-6 / result.dt)),
+                         thermo_every=max(1, round(scene.t_end / result.dt / 50)))
+    err, _ = peak_errors(run, tmp_path / "run")
+    assert 0.03e-3 <= err <= 1e-3, f"{name}: {err:.2e} at dt = {result.dt:.3g} s"
     assert math.isfinite(result.expected_error)

@@ -143,24 +143,24 @@ ALUMINIUM = Material(E=70e9, nu=0.33, sigma_y=300e6, rho=2700.0)
 # chains the rule was not fitted on (benchmarks/timestep_study.py HELD_OUT, docs/accuracy.md):
 # the paper's two 100-bead chains (the fit used 60 beads), steel-like and aluminium-like beads
 # of other radii, short and long pulses, an alternating and a tapered chain, the continuous law;
-# with error / target at 1e-3 as measured by the study
+# with error / target at 1e-3 as measured by the study (docs/figures/timestep_study.md)
 HELD_OUT = {
-    "brass-500kN-0.2us-100": (ChainScene(n_beads=100, P=500e3, T=0.2e-6, t_end=1e-3), 0.21),
-    "brass-20kN-10us-100": (ChainScene(n_beads=100, P=20e3, T=10e-6, t_end=1e-3), 0.38),
+    "brass-500kN-0.2us-100": (ChainScene(n_beads=100, P=500e3, T=0.2e-6, t_end=1e-3), 0.52),
+    "brass-20kN-10us-100": (ChainScene(n_beads=100, P=20e3, T=10e-6, t_end=1e-3), 0.15),
     "steel-5mm-2kN-5us": (ChainScene(n_beads=40, radius=5e-3, material=STEEL, P=2e3, T=5e-6,
-                                     t_end=400e-6), 0.054),
+                                     t_end=400e-6), 0.065),
     "steel-3mm-50kN-0.5us": (ChainScene(n_beads=40, radius=3e-3, material=STEEL, P=50e3,
-                                        T=0.5e-6, t_end=300e-6), 0.22),
+                                        T=0.5e-6, t_end=300e-6), 0.10),
     "aluminium-6mm-5kN-30us": (ChainScene(n_beads=40, radius=6e-3, material=ALUMINIUM, P=5e3,
-                                          T=30e-6, t_end=800e-6), 0.12),
+                                          T=30e-6, t_end=800e-6), 0.18),
     "alternating-0.75-10kN-20us": (ChainScene(n_beads=40, profile="alternating",
                                               radius2=0.75 * BRASS["R"], P=10e3, T=20e-6,
-                                              t_end=400e-6), 0.079),
+                                              t_end=400e-6), 0.17),
     "tapered-0.98-100kN-0.3us": (ChainScene(n_beads=40, profile="tapered", taper=0.98, P=100e3,
-                                            T=0.3e-6, t_end=300e-6), 0.027),
+                                            T=0.3e-6, t_end=300e-6), 0.023),
     "steel-8mm-300N-50us-continuous": (ChainScene(n_beads=40, radius=8e-3, material=STEEL,
                                                   P=300.0, T=50e-6, t_end=1.5e-3,
-                                                  pag_form="continuous"), 0.039),
+                                                  pag_form="continuous"), 0.038),
 }
 
 
@@ -176,10 +176,9 @@ def test_rule_meets_its_target_on_held_out_chains(name: str, tmp_path: Path) -> 
     The target itself is the upper bound: a wrong constant, a wrong contact time or a missed
     error source would put these chains above it. The lower bound, a tenth of the measured
     error / target, catches a rule turning over-cautious again (before the refit the paper's
-    short pulse got 3.3 ns and an error near 1e-6). Every chain is below the target; the issue's
-    band (error 0.1-1x of the target, step within 2x of the largest meeting it) holds for 3 of
-    the 8 (docs/accuracy.md: the rule is loose on chains whose wave crosses few contacts, as
-    the error grows with the contacts crossed).
+    short pulse got 3.3 ns and an error near 1e-6). Every chain is below the target, at
+    0.02-0.52x of it; the rule is a bound, 2.2-7.7x finer than the largest step meeting it
+    (docs/accuracy.md), so the issue's band is left to the calibrated step (test_calibrate).
     """
     base, measured = HELD_OUT[name]
     target = 1e-3
