@@ -17,9 +17,11 @@ from tests.test_timestep import HELD_OUT, peak_errors
 def quadratic(c: np.ndarray, exact: np.ndarray, runs: list[float]):
     """A measure whose peaks are exactly P* (1 + c h^2): Richardson is then exact."""
 
-    def measure(h: float) -> tuple[np.ndarray, np.ndarray]:
+    pairs = np.column_stack([np.arange(exact.size), np.arange(exact.size) + 1])
+
+    def measure(h: float) -> cal.Peaks:
         runs.append(h)
-        return exact * (1.0 + c * h**2), np.ones(exact.size, dtype=bool)
+        return cal.Peaks(pairs, exact * (1.0 + c * h**2), np.ones(exact.size, dtype=bool))
 
     return measure
 
@@ -57,13 +59,17 @@ def test_step_doubling_halves_out_of_range_and_caps_at_the_coarse_step() -> None
 
 
 def test_bad_calibrations_are_refused() -> None:
-    none = np.zeros(2, dtype=bool)
+    pairs = np.array([[1, 2], [2, 3]])
+    none = cal.Peaks(pairs, np.ones(2), np.zeros(2, dtype=bool))
     with pytest.raises(ValueError, match="no contact to compare"):
-        cal.richardson((np.ones(2), none), (np.ones(2), none))
-    with pytest.raises(ValueError, match="the two runs have 2 and 3 contacts"):
-        cal.richardson((np.ones(2), ~none), (np.ones(3), np.ones(3, dtype=bool)))
+        cal.richardson(none, none)
+    # contacts are matched by their atoms, in either order; only those final in both count
+    coarse = cal.Peaks(np.array([[3, 2], [1, 2], [4, 5]]), np.array([1.3, 1.06, 9.0]),
+                       np.array([True, True, True]))
+    fine = cal.Peaks(pairs, np.array([1.0, 1.0]), np.array([True, True]))
+    assert cal.richardson(coarse, fine) == (pytest.approx(0.1), 2)
     with pytest.raises(ValueError, match=r"target_error must be in \(0, 1\), got 2"):
-        cal.calibrate(1e-8, 2.0, lambda h: (np.ones(1), np.ones(1, dtype=bool)))
+        cal.calibrate(1e-8, 2.0, lambda h: fine)
     with pytest.raises(ValueError, match="a hertz chain has none"):
         calibrated_scene(ChainScene(model="hertz"), 1e-3)
 

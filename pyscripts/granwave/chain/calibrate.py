@@ -8,12 +8,11 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
 from granwave.chain.reference import peak_force
 from granwave.chain.run import run_scene
 from granwave.chain.scene import ChainScene
-from granwave.core.calibrate import Calibration, calibrate
+from granwave.core.calibrate import Calibration, Peaks, calibrate
 from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_values, read_local
 from granwave.core.material import reduced
@@ -31,8 +30,7 @@ PILOT_WARNINGS = ("the time step dt", "LAMMPS WARNING: Fix halfsine",
 FRAMES = 50
 
 
-def final_peaks(scene: ChainScene, workdir: str | Path) -> tuple[NDArray[np.float64],
-                                                                 NDArray[np.bool_]]:
+def final_peaks(scene: ChainScene, workdir: str | Path) -> Peaks:
     """Peak force of every contact of a run in ``workdir`` (from alpha_max through the law),
     and which are final: yielded (alpha_max is the running maximum only once a contact
     yields), and with alpha_max already at its last value by 0.8 t_end."""
@@ -53,7 +51,7 @@ def final_peaks(scene: ChainScene, workdir: str | Path) -> tuple[NDArray[np.floa
     peaks = np.array([peak_force(law, float(rs), float(a)) for rs, a in zip(rstar, last,
                                                                            strict=True)])
     yielded = np.array([a > law.alpha_y(float(rs)) for rs, a in zip(rstar, last, strict=True)])
-    return peaks, yielded & (early == last) & (last > 0)
+    return Peaks(index.pairs, peaks, yielded & (early == last) & (last > 0))
 
 
 def calibrated_scene(scene: ChainScene, target_error: float, workdir: str | Path | None = None,
@@ -74,7 +72,7 @@ def calibrated_scene(scene: ChainScene, target_error: float, workdir: str | Path
     base = scene.with_(dt=None, target_error=None)
     rule = suggest_timestep(base.impact_load(), target_error)
 
-    def measure(dt: float) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    def measure(dt: float) -> Peaks:
         run = base.with_(dt=dt, sample_every=max(1, round(base.t_end / dt / FRAMES)),
                          thermo_every=max(1, round(base.t_end / dt / FRAMES)))
         with tempfile.TemporaryDirectory(dir=workdir) as tmp:

@@ -34,8 +34,29 @@ START = 4.0
 OUT_OF_RANGE = 10.0
 MAX_HALVINGS = 4
 
-# a run at a step: peak force of every contact, and which contacts to compare (final peaks)
-Measure = Callable[[float], tuple[NDArray[np.float64], NDArray[np.bool_]]]
+
+
+@dataclass(frozen=True)
+class Peaks:
+    """The peaks of one pilot run.
+
+    Attributes
+    ----------
+    pairs : ndarray of int, shape (contacts, 2)
+        Atom IDs of each contact (either order).
+    force : ndarray, shape (contacts,)
+        Its peak force (N).
+    final : ndarray of bool, shape (contacts,)
+        Whether to compare it (a final peak of a yielded contact).
+    """
+
+    pairs: NDArray[np.int64]
+    force: NDArray[np.float64]
+    final: NDArray[np.bool_]
+
+
+# a run at a step, and its peaks
+Measure = Callable[[float], Peaks]
 
 
 @dataclass(frozen=True)
@@ -71,24 +92,27 @@ class Calibration:
         return self.error * (self.dt / self.fine_dt) ** 2
 
 
-def richardson(coarse: tuple[NDArray[np.float64], NDArray[np.bool_]],
-               fine: tuple[NDArray[np.float64], NDArray[np.bool_]]) -> tuple[float, int]:
-    """Largest ``|P(2h) / P(h) - 1| / 3`` over the contacts both runs compare, and their number.
+def richardson(coarse: Peaks, fine: Peaks) -> tuple[float, int]:
+    """Largest ``|P(2h) / P(h) - 1| / 3`` over the contacts both runs compare (matched by their
+    atom IDs), and their number.
 
     Raises
     ------
     ValueError
-        If the runs have different contacts, or none to compare.
+        If no contact is final in both runs.
     """
-    (pc, kc), (pf, kf) = coarse, fine
-    if pc.shape != pf.shape:
-        raise ValueError(f"the two runs have {pc.size} and {pf.size} contacts")
-    keep = kc & kf & (pf > 0)
-    if not keep.any():
+    def keyed(peaks: Peaks) -> dict[tuple[int, int], float]:
+        ids = np.sort(np.asarray(peaks.pairs, dtype=np.int64), axis=1)[peaks.final]
+        return dict(zip(map(tuple, ids.tolist()), peaks.force[peaks.final].tolist(),
+                        strict=True))
+
+    c, f = keyed(coarse), keyed(fine)
+    both = [k for k in f if k in c and f[k] > 0]
+    if not both:
         raise ValueError("no contact to compare: calibration needs contacts that yield and "
                          "whose peak is final before 0.8 t_end (lengthen t_end, or raise the "
                          "load above yield)")
-    return float(np.max(np.abs(pc[keep] / pf[keep] - 1.0)) / 3.0), int(keep.sum())
+    return max(abs(c[k] / f[k] - 1.0) for k in both) / 3.0, len(both)
 
 
 def calibrate(rule_dt: float, target: float, measure: Measure,
@@ -102,8 +126,7 @@ def calibrate(rule_dt: float, target: float, measure: Measure,
     target : float
         Largest relative peak-force error wanted, in (0, 1).
     measure : callable
-        ``measure(dt)`` runs the scene at ``dt`` and returns the peak force of every contact and
-        a mask of the contacts to compare.
+        ``measure(dt)`` runs the scene at ``dt`` and returns its :class:`Peaks`.
     progress : callable, optional
         Called with a line of text after each pilot run.
     """
