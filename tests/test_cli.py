@@ -151,6 +151,15 @@ def test_reproduce_reuses_stored_runs_and_plot_reads_them(quick: tuple[Path, flo
     (("reproduce", "--out", "x", "--workers", "0"), "expected an integer >= 1"),
     (("sweep", "--dir", "/nonexistent/granwave", "--list"), "no sweep in"),
     (("plot", "/nonexistent/granwave", "--out", "x"), "no stored runs in"),
+    (("chain", "--calibrate"), "--calibrate needs --target-error E"),
+    (("chain", "--target-error", "1e-3", "--calibrate", "--adaptive"),
+     "--calibrate measures a fixed step"),
+    (("chain", "--model", "hertz", "--target-error", "1e-3", "--calibrate"),
+     "a hertz chain has none"),
+    (("chain", "--dt", "1e-9", "--target-error", "1e-3"), "contradictory time step"),
+    (("packing", "--lattice", "hex", "--across", "5", "--rows", "5", "--load", "bead",
+      "--t-end", "1e-5", "--out", "x", "--calibrate"),
+     "--calibrate needs --target-error E"),
     (("bogus",), "invalid choice: 'bogus'"),
     ((), "the following arguments are required: COMMAND"),
 ])
@@ -179,3 +188,22 @@ def test_demo_writes_figures(tmp_path: Path) -> None:
     assert granwave("demo", "--help").stdout.startswith("usage: granwave demo")
     bad = granwave("demo", "--beads", "1", "--out", str(out))
     assert bad.returncode == 2 and "n_beads must be an integer >= 2" in bad.stderr
+
+
+def test_chain_calibrate_runs_the_measured_step(tmp_path: Path) -> None:
+    """``granwave chain --target-error 1e-3 --calibrate`` runs at the step the in-process
+    calibration of the same chain measures (LAMMPS is deterministic serially), which differs
+    from the rule's, and stores it in summary.json."""
+    from granwave.chain import ChainScene, calibrated_scene  # noqa: PLC0415
+
+    args = ("chain", "--beads", "40", "--P", "2e3", "--T", "5e-6", "--t-end", "3e-4",
+            "--target-error", "1e-3")
+    rule = granwave(*args, "--out", str(tmp_path / "rule"))
+    measured = granwave(*args, "--calibrate", "--out", str(tmp_path / "measured"))
+    assert rule.returncode == 0 and measured.returncode == 0, (rule.stderr, measured.stderr)
+    assert "calibrated dt =" in measured.stdout
+    dts = [json.loads((tmp_path / d / "summary.json").read_text())["scene"]["dt"]
+           for d in ("rule", "measured")]
+    scene = ChainScene(n_beads=40, P=2e3, T=5e-6, t_end=3e-4)
+    expected, _ = calibrated_scene(scene, 1e-3, tmp_path)
+    assert dts[1] == expected.dt != dts[0]

@@ -249,6 +249,10 @@ def _add_packing_parser(sub: Any) -> None:
                    help="adapt the time step during the run (fix dt/gran_ep) from the stiffest "
                         "contact and the pulse, for --target-error (default 1e-3); --dt or "
                         "the rule's step is the first step; needs --atoms-every 0")
+    p.add_argument("--calibrate", action="store_true",
+                   help="with --target-error: measure the step on this packing by step "
+                        "doubling (two or more short serial pilot runs at coarse steps) "
+                        "instead of taking the rule's bound")
     p.add_argument("--sample-every", metavar="N", type=_positive_int, default=20,
                    help="steps between per-contact samples")
     p.add_argument("--atoms-every", metavar="N", type=int, default=0,
@@ -277,6 +281,13 @@ def _packing(args: argparse.Namespace) -> int:
 
     from granwave.packing import PackingScene, run_packing  # noqa: PLC0415
 
+    comm = _mpi_world()
+    if args.calibrate and args.target_error is None:
+        raise UsageError("--calibrate needs --target-error E (the error to calibrate for)")
+    if args.calibrate and (args.adaptive or comm is not None):
+        raise UsageError("--calibrate measures a fixed step in serial pilot runs: not with "
+                         "--adaptive or under mpiexec (calibrate once serially, then give the "
+                         "step it prints as --dt)")
     try:
         scene = PackingScene(
             lattice=args.lattice, across=args.across, rows=args.rows,
@@ -286,10 +297,19 @@ def _packing(args: argparse.Namespace) -> int:
             model=args.model, pag_form=args.pag_form, dt=args.dt,
             target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,
             atoms_every=args.atoms_every, adaptive=args.adaptive)
+        if args.calibrate:
+            from granwave.chain.calibrate import PILOT_WARNINGS  # noqa: PLC0415
+            from granwave.packing.calibrate import calibrated_scene  # noqa: PLC0415
+
+            scene, calibration = calibrated_scene(scene, args.target_error, progress=print)
+            print(f"granwave packing: calibrated dt = {calibration.dt:.4g} s for target_error "
+                  f"{args.target_error:g} (the rule's bound: {calibration.rule_dt:.4g} s; "
+                  f"expected error {calibration.expected_error:.2g})")
+            for message in PILOT_WARNINGS:      # true of a measured step, and not useful
+                warnings.filterwarnings("ignore", message=message)
         scene = scene.with_(thermo_every=max(1, scene.steps // 200))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    comm = _mpi_world()
     rank = 0 if comm is None else comm.Get_rank()
     with tqdm(total=scene.steps, desc=f"packing, {scene.grains} grains", unit="step",
               unit_scale=True, disable=None if rank == 0 else True) as bar:
