@@ -275,11 +275,12 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
                      constants: Sequence[float] | None = None) -> float:
     """A time step whose peak-force error should stay at or below ``target_error`` (s).
 
-    ``dt = min(sqrt(e/B) t_c, (e/C) t_c, sqrt(e/A) T, t_c/2)``, the ``C`` term only when
-    :attr:`ImpactLoad.crosses_jump`, the ``A`` term (and the T/4 cap) only for ``A > 0`` (the
-    refit's ``A`` is 0: with exact impulses the pulse does not limit the step), with ``t_c``
-    from :func:`contact_time` at the expected peak force (:func:`expected_peak_force`, from P
-    and the impulse; see the module docstring).
+    ``dt = min(sqrt(e/(B g)) t_c, (e/(C g)) t_c, sqrt(e/A) T, t_c/2)`` with
+    ``g = error_scale(load.contacts)``, the ``C`` term only when
+    :attr:`ImpactLoad.crosses_jump`, the ``A`` term (and the T/4 cap) only for a pulse and
+    ``A > 0`` (the refit's ``A`` is 0: with exact impulses the pulse does not limit the step),
+    with ``t_c`` from :func:`contact_time` at the expected peak force
+    (:func:`expected_peak_force`; see the module docstring).
 
     Parameters
     ----------
