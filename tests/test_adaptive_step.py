@@ -275,9 +275,12 @@ def test_scene_off_is_unchanged() -> None:
     assert "adaptive" not in off.key_data()
     assert on.variables(".")["adaptive"] == "1"
     assert on.key_data() != off.key_data()
-    # the rule's contact terms at the default target 1e-3 (printed PAG: the jump term too),
-    # times the adaptive margin
-    expected = min(MARGIN * min(math.sqrt(1e-3 / timestep.B), 1e-3 / timestep.C),
+    # the rule's contact terms at the default target 1e-3 (printed PAG past the area-law
+    # switch: the jump term too), with its contacts-read factor, times the adaptive margin
+    load = on.impact_load()
+    assert load.crosses_jump and load.contacts is not None
+    g = (load.contacts / timestep.N_REF) ** timestep.Q
+    expected = min(MARGIN * min(math.sqrt(1e-3 / (timestep.B * g)), 1e-3 / (timestep.C * g)),
                    timestep.MAX_FRACTION_TC)
     assert float(on.key_data()["adaptive"]["adapt_fraction"]) == pytest.approx(expected)
     with pytest.raises(ValueError, match="adaptive must be True or False, got 1"):
@@ -290,14 +293,13 @@ def test_pulse_keeps_the_first_step() -> None:
     scene = ChainScene(adaptive=True, target_error=1e-3)
     assert scene.dt is not None
     assert float(scene.variables(".")["adapt_pulse"]) == pytest.approx(scene.dt / scene.T)
-    assert adaptive_step(True, 1e-3, 1e-7, 1e-6).pulse_fraction == pytest.approx(0.1)
+    load = scene.impact_load()
+    assert load.T == pytest.approx(10e-6)
+    assert adaptive_step(load, 1e-3, 1e-6).pulse_fraction == pytest.approx(0.1)
     # a pulse shorter than 4 first steps keeps the T/4 cap
-    assert adaptive_step(True, 1e-3, 1e-6, 1e-6).pulse_fraction == timestep.MAX_FRACTION_T
-    with pytest.raises(ValueError, match="first_step and pulse go together, got first_step = "
-                                         "1e-07, pulse = None"):
-        adaptive_step(True, 1e-3, 1e-7)
-    with pytest.raises(ValueError, match="must be > 0, got first_step = -1.0, pulse = 1e-05"):
-        adaptive_step(True, 1e-3, -1.0, 1e-5)
+    assert adaptive_step(load, 1e-3, 1e-5).pulse_fraction == timestep.MAX_FRACTION_T
+    with pytest.raises(ValueError, match="first_step must be > 0, got -1.0"):
+        adaptive_step(load, 1e-3, -1.0)
 
 
 # --- packings and the command line -------------------------------------------------------

@@ -156,8 +156,7 @@ class ChainScene(SceneData):
     def adaptive_settings(self) -> AdaptiveStep:
         """Settings of ``fix dt/gran_ep`` for this scene's target (used when ``adaptive``)."""
         assert self.dt is not None
-        return adaptive_step(self.impact_load().crosses_jump, self.target_error, self.dt,
-                             self.T)
+        return adaptive_step(self.impact_load(), self.target_error, self.dt)
 
     def radii(self) -> list[float]:
         """Radius of every bead, bead 1 first (m)."""

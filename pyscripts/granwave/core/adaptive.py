@@ -8,7 +8,8 @@ term of the rule at or below the target, with ``t_c`` of the stiffest contact at
 ``dt <= pulse_fraction * T`` while the pulse lasts. The fractions are the rule's, the one of
 t_c with a margin (:data:`MARGIN`, below: the fixed step's over-resolution of the later, softer
 contacts is what keeps the error of the last contacts read within the target):
-``fraction = min(MARGIN min(sqrt(e/B), e/C [jump]), 1/2)`` and
+``fraction = min(MARGIN min(sqrt(e/(B g)), e/(C g) [jump]), 1/2)``, ``g`` the fixed rule's
+contacts-read factor (:func:`granwave.core.timestep.error_scale`), and
 ``pulse_fraction = min(sqrt(e/A), 1/4, first step / T)``. The constants are read from
 :mod:`granwave.core.timestep` at call time, so a refit of the rule carries over.
 """
@@ -56,42 +57,41 @@ class AdaptiveStep:
                 "adapt_pulse": repr(self.pulse_fraction), "adapt_grow": repr(self.grow)}
 
 
-def adaptive_step(crosses_jump: bool, target_error: float | None = None,
-                  first_step: float | None = None, pulse: float | None = None) -> AdaptiveStep:
+def adaptive_step(load: timestep.ImpactLoad, target_error: float | None = None,
+                  first_step: float | None = None) -> AdaptiveStep:
     """The adaptive step's settings for a target relative peak-force error (default 1e-3).
 
     Parameters
     ----------
-    crosses_jump : bool
-        Whether the rule's C term applies (:attr:`granwave.core.timestep.ImpactLoad.crosses_jump`:
-        the printed PAG law, with contact 1 expected to load past the area-law switch), as for
-        the fixed step.
+    load : ImpactLoad
+        What the fixed rule takes (:func:`granwave.core.timestep.suggest_timestep`): whether
+        its C term applies (:attr:`~granwave.core.timestep.ImpactLoad.crosses_jump`), the
+        contacts read (``contacts``, through the same factor
+        :func:`~granwave.core.timestep.error_scale` as the fixed rule) and the pulse.
     target_error : float, optional
         The target, in (0, 1).
-    first_step, pulse : float, optional
-        The run's first step (the fixed rule's, s) and its pulse duration T (s): while the pulse
-        lasts, dt then stays at most ``first_step``. The energy balance's largest excursion is
-        Verlet's fluctuation while the pulse does its work; a contact that has just touched
-        is soft and would let dt grow past the fixed step there, leaving the balance looser
-        than the fixed step's (by 1.5x on the paper's 20 kN / 10 us pulse).
+    first_step : float, optional
+        The run's first step (the fixed rule's, s): while a pulse lasts, dt then stays at most
+        ``first_step``. The energy balance's largest excursion is Verlet's fluctuation while
+        the pulse does its work; a contact that has just touched is soft and would let dt grow
+        past the fixed step there, leaving the balance looser than the fixed step's (by 1.5x
+        on the paper's 20 kN / 10 us pulse).
     """
     e = DEFAULT_TARGET_ERROR if target_error is None else target_error
     if not 0 < e < 1:
         raise ValueError(f"target_error must be in (0, 1), got {e}")
-    fraction = math.sqrt(e / timestep.B)
-    if crosses_jump:
-        fraction = min(fraction, e / timestep.C)
+    g = timestep.error_scale(load.contacts)
+    fraction = math.sqrt(e / (timestep.B * g))
+    if load.crosses_jump:
+        fraction = min(fraction, e / (timestep.C * g))
     fraction = min(MARGIN * fraction, timestep.MAX_FRACTION_TC)
     # the refit's A is 0 (exact impulses: the pulse does not limit the step); the adaptive
     # step still keeps T/4 while the pulse lasts, the cap of the rule's first fit
     pulse_fraction = (min(math.sqrt(e / timestep.A), timestep.MAX_FRACTION_T) if timestep.A > 0
                       else timestep.MAX_FRACTION_T)
-    if (first_step is None) != (pulse is None):
-        raise ValueError(f"first_step and pulse go together, got first_step = {first_step}, "
-                         f"pulse = {pulse}")
-    if first_step is not None and pulse is not None:
-        if not (first_step > 0 and pulse > 0):
-            raise ValueError(f"first_step and pulse must be > 0, got first_step = "
-                             f"{first_step}, pulse = {pulse}")
-        pulse_fraction = min(pulse_fraction, first_step / pulse)
+    if first_step is not None:
+        if not first_step > 0:
+            raise ValueError(f"first_step must be > 0, got {first_step}")
+        if load.pulse:
+            pulse_fraction = min(pulse_fraction, first_step / load.T)
     return AdaptiveStep(EVERY, fraction, pulse_fraction)

@@ -212,9 +212,8 @@ class PackingScene(SceneData):
         }
         strings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
         if self.adaptive:
-            pulse = (self.dt, self.T) if self.T is not None else (None, None)
-            strings.update(adaptive_step(self.impact_load().crosses_jump, self.target_error,
-                                         *pulse).variables())
+            strings.update(adaptive_step(self.impact_load(), self.target_error,
+                                         self.dt).variables())
         return {**strings, **loading}
 
     @property
