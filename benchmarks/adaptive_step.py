@@ -204,14 +204,20 @@ def pareto_figure(rows: list[dict[str, Any]], path: Path) -> None:
 
     fig, axes = plt.subplots(1, len(rows), figsize=(4.2 * len(rows), 3.8), squeeze=False)
     for ax, r in zip(axes[0], rows, strict=True):
-        for kind, color in (("fixed", "C0"), ("adaptive", "C3")):
-            res = sorted((m for m in r["results"] if m["kind"] == kind),
+        margins = sorted({m["margin"] for m in r["results"] if m["kind"] == "adaptive"},
+                         reverse=True)
+        cases = [("fixed", None, "C0")] + [("adaptive", mg, c) for mg, c in
+                                             zip(margins, ("C3", "C2", "C1", "C4"), strict=False)]
+        for kind, margin, color in cases:
+            res = sorted((m for m in r["results"] if m["kind"] == kind
+                          and (kind == "fixed" or m["margin"] == margin)),
                          key=lambda m: m["target_error"])
+            label = kind if kind == "fixed" else f"adaptive, margin {margin:g}"
             x = [m["steps"] for m in res]
             ax.loglog(x, [m["max_peak_error"] for m in res], "o-", color=color,
-                      label=f"{kind}, worst")
+                      label=f"{label}, worst")
             ax.loglog(x, [m["p90_peak_error"] for m in res], "s--", color=color, mfc="none",
-                      label=f"{kind}, 90th percentile")
+                      label=f"{label}, 90th percentile")
             for m in res:
                 ax.annotate(f"{m['target_error']:g}", (m["steps"], m["max_peak_error"]),
                             textcoords="offset points", xytext=(4, 4), fontsize=7,
