@@ -14,7 +14,7 @@ import pytest
 from granwave.chain import ChainScene, run_scene
 from granwave.chain.results import ChainResult
 from granwave.core import timestep
-from granwave.core.adaptive import MARGIN, adaptive_step
+from granwave.core.adaptive import MARGIN, WINDOW_TC, adaptive_step
 from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from tests.conftest import BRASS, INPUTS, run_lmp
@@ -123,8 +123,8 @@ def test_peak_forces_meet_the_target(chains: dict[str, ChainResult]) -> None:
 def test_dt_grows_as_the_wave_decays(chains: dict[str, ChainResult]) -> None:
     """The plastic wave's peak force falls, and with it the stiffest contact's stiffness:
     dt after the pulse grows, and the run takes fewer steps than at its smallest dt
-    throughout. (Not fewer than the fixed step: over these ~25 contacts the wave decays too
-    little for the margin of core.adaptive, set for ~140 contacts, to pay; docs/accuracy.md.)"""
+    throughout (the cost against the fixed step is measured on longer runs by
+    benchmarks/adaptive_step.py; docs/accuracy.md)."""
     th = chains["adaptive"].thermo
     time, dt = np.asarray(th["Time"]), np.asarray(th["Dt"])
     after = time > 20e-6
@@ -288,16 +288,19 @@ def test_scene_off_is_unchanged() -> None:
 
 
 def test_pulse_keeps_the_first_step() -> None:
-    """While the pulse lasts dt stays at most the first step (the fixed rule's): the scene
-    gives fix dt/gran_ep Tfraction = dt / T; bad values are errors naming them."""
+    """While the pulse and the first contacts' loading last (T + WINDOW_TC t_c) dt stays at
+    most the first step (the fixed rule's): the scene gives fix dt/gran_ep that window and
+    Tfraction = dt / window; bad values are errors naming them."""
     scene = ChainScene(adaptive=True, target_error=1e-3)
     assert scene.dt is not None
-    assert float(scene.variables(".")["adapt_pulse"]) == pytest.approx(scene.dt / scene.T)
     load = scene.impact_load()
-    assert load.T == pytest.approx(10e-6)
-    assert adaptive_step(load, 1e-3, 1e-6).pulse_fraction == pytest.approx(0.1)
-    # a pulse shorter than 4 first steps keeps the T/4 cap
-    assert adaptive_step(load, 1e-3, 1e-5).pulse_fraction == timestep.MAX_FRACTION_T
+    window = scene.T + WINDOW_TC * timestep.contact_time(load)
+    v = scene.variables(".")
+    assert float(v["adapt_window"]) == pytest.approx(window)
+    assert float(v["adapt_pulse"]) * window == pytest.approx(scene.dt)
+    # a first step longer than T/4 gives way to the T/4 cap
+    step = adaptive_step(load, 1e-3, 1e-5)
+    assert step.pulse_fraction * window == pytest.approx(timestep.MAX_FRACTION_T * scene.T)
     with pytest.raises(ValueError, match="first_step must be > 0, got -1.0"):
         adaptive_step(load, 1e-3, -1.0)
 
@@ -306,10 +309,10 @@ def test_pulse_keeps_the_first_step() -> None:
 
 
 def test_packing_adaptive(tmp_path: Path) -> None:
-    """A hexagonal packing hit on one bead: the adaptive run reaches t_end with dt changing
-    (in fewer steps than at its smallest dt; more than the fixed step over so short a run, see
-    test_dt_grows_as_the_wave_decays) and closes its energy balance as tightly (measured on
-    the default 9 x 9 packing, 100 us, before the margin: fixed 1.2e-4, adaptive 1.4e-4)."""
+    """A hexagonal packing hit on one bead: the adaptive run reaches t_end with dt changing,
+    at most the first step while the pulse and the first contacts' loading last, and closes
+    its energy balance within 2x of the fixed step's (measured on the default 9 x 9 packing,
+    100 us, before the window: fixed 1.2e-4, adaptive 1.4e-4)."""
     from granwave.packing import PackingScene, run_packing  # noqa: PLC0415
 
     scene = PackingScene(across=7, rows=7, target_error=1e-3, t_end=60e-6, thermo_every=10)
@@ -319,7 +322,10 @@ def test_packing_adaptive(tmp_path: Path) -> None:
     th = adaptive.thermo
     assert scene.t_end <= th["Time"][-1] < scene.t_end + th["Dt"][-1]
     assert len(set(th["Dt"])) > 3
-    assert th["Step"][-1] < 0.9 * scene.t_end / min(th["Dt"])
+    # while the pulse and the first contacts' loading last, at most the first (fixed) step
+    window = float(scene.with_(adaptive=True).variables(".")["adapt_window"])
+    early = np.asarray(th["Time"]) < window
+    assert np.max(np.asarray(th["Dt"])[early]) <= scene.dt * (1 + 1e-12)
 
     def closure(t: dict[str, list[float]]) -> float:
         return float(np.max(np.abs(t["v_balance"])) / t["v_work"][-1])

@@ -26,35 +26,45 @@ DEFAULT_TARGET_ERROR = 1e-3
 # steps between resets of dt, and the largest growth of dt per reset (fix dt/gran_ep grow)
 EVERY = 10
 GROW = 1.1
+# with a pulse, dt stays at most the first (fixed) step until T + WINDOW_TC t_c (adaptive_step)
+WINDOW_TC = 10.0
 # MARGIN: the adaptive fraction is this times the rule's. The peak error accumulates along
 # the chain, about as the sum over the contacts the front crosses of (dt/t_c,k)^2, t_c,k the
 # stiffest t_c while the front crosses contact k. The fixed step dt_f = f t_c,1 gives
-# f^2 sum (t_c,1/t_c,k)^2, the adaptive step dt = m f t_c,k gives m^2 f^2 n: equal at the last
-# contact read for m = sqrt(mean_k (t_c,1/t_c,k)^2), a constant m being also the cheapest way
-# to meet it there. Measured on the fixed rule's Table 1 runs (800 brass beads, 4 ms, I =
-# 0.4/pi N s; t_c,k from an adaptive run at m = 1): 0.47 for 20 kN / 10 us (and 200 kN /
-# 1 us), 0.67 for 2 kN / 100 us; 0.5 is the most-decaying of the fitted runs, rounded. Checked
-# (benchmarks/adaptive_step.py --calibrate; docs/accuracy.md, "Adaptive step"): fitted on 20 kN
-# and 2 kN at e = 1e-3 and 3e-4, held out on 200 kN / 1 us and on 8 ms runs. Longer reads need
-# less (0.37 and 0.54 over 16 ms): the margin is that of ~140 contacts read.
-MARGIN = 0.5
+# f^2 sum (t_c,1/t_c,k)^2, the adaptive step dt = m f t_c,k gives m^2 f^2 n: the adaptive error
+# is m^2 / mean_k (t_c,1/t_c,k)^2 times the fixed step's, 2.2x (2 kN / 100 us) to 4.5x
+# (20 kN / 10 us, 200 kN / 1 us) at m = 1 over ~140 contacts of 800-bead Table 1 runs; m = 0.5
+# would make it at most the fixed step's. With the rule's contacts-read factor
+# (timestep.error_scale, which both steps take) the fixed step leaves that much room and more:
+# on the Table 1 runs (400 beads / 2 ms and 800 / 4 ms, e = 3e-3 to 1e-4) its worst error is
+# 0.02-0.9 of the target, and the adaptive step at m = 1 meets the target in all 16 fitted and
+# held-out cases (benchmarks/adaptive_step.py --calibrate; docs/accuracy.md, "Adaptive step").
+# So no margin: 1, at 0.47-0.69x the fixed step's steps. It relies on that room: a rule
+# without it (before the contacts-read factor) left the adaptive step 1.7-5.3x the fixed
+# step's error, and m = 0.5 then met the fixed step's error in 11 of 12 cases.
+MARGIN = 1.0
 
 
 @dataclass(frozen=True)
 class AdaptiveStep:
     """Settings of ``fix dt/gran_ep``: ``every``, ``fraction`` (of t_c), ``pulse_fraction``
-    (of T) and ``grow``."""
+    (of T, or of ``window`` while the time is below it; the inputs' default window is T) and
+    ``grow``."""
 
     every: int
     fraction: float
     pulse_fraction: float
     grow: float = GROW
+    window: float | None = None
 
     def variables(self) -> dict[str, str]:
         """The ``-var`` settings of the granwave inputs that switch it on."""
-        return {"adaptive": "1", "adapt_every": str(self.every),
-                "adapt_fraction": repr(self.fraction),
-                "adapt_pulse": repr(self.pulse_fraction), "adapt_grow": repr(self.grow)}
+        settings = {"adaptive": "1", "adapt_every": str(self.every),
+                    "adapt_fraction": repr(self.fraction),
+                    "adapt_pulse": repr(self.pulse_fraction), "adapt_grow": repr(self.grow)}
+        if self.window is not None:
+            settings["adapt_window"] = repr(self.window)
+        return settings
 
 
 def adaptive_step(load: timestep.ImpactLoad, target_error: float | None = None,
@@ -71,11 +81,12 @@ def adaptive_step(load: timestep.ImpactLoad, target_error: float | None = None,
     target_error : float, optional
         The target, in (0, 1).
     first_step : float, optional
-        The run's first step (the fixed rule's, s): while a pulse lasts, dt then stays at most
-        ``first_step``. The energy balance's largest excursion is Verlet's fluctuation while
-        the pulse does its work; a contact that has just touched is soft and would let dt grow
-        past the fixed step there, leaving the balance looser than the fixed step's (by 1.5x
-        on the paper's 20 kN / 10 us pulse).
+        The run's first step (the fixed rule's, s): for a pulse, dt then stays at most
+        ``first_step`` until ``T + WINDOW_TC t_c`` (t_c at the expected peak force). The energy
+        balance's largest excursion is Verlet's fluctuation while the pulse does its work and
+        the first contacts take the load (at 20-37 us, 5-9 t_c, on the 20 kN / 10 us and
+        200 kN / 1 us pulses); contacts that have just touched are soft and would let dt grow
+        past the fixed step there, leaving the balance looser than the fixed step's.
     """
     e = DEFAULT_TARGET_ERROR if target_error is None else target_error
     if not 0 < e < 1:
@@ -89,9 +100,11 @@ def adaptive_step(load: timestep.ImpactLoad, target_error: float | None = None,
     # step still keeps T/4 while the pulse lasts, the cap of the rule's first fit
     pulse_fraction = (min(math.sqrt(e / timestep.A), timestep.MAX_FRACTION_T) if timestep.A > 0
                       else timestep.MAX_FRACTION_T)
+    window = None
     if first_step is not None:
         if not first_step > 0:
             raise ValueError(f"first_step must be > 0, got {first_step}")
         if load.pulse:
-            pulse_fraction = min(pulse_fraction, first_step / load.T)
-    return AdaptiveStep(EVERY, fraction, pulse_fraction)
+            window = load.T + WINDOW_TC * timestep.contact_time(load)
+            pulse_fraction = min(pulse_fraction * load.T, first_step) / window
+    return AdaptiveStep(EVERY, fraction, pulse_fraction, window=window)
