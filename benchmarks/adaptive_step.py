@@ -290,8 +290,7 @@ def main() -> None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text)
         args.out.with_suffix(".json").write_text(json.dumps(rows, indent=1, default=float))
-        if not args.calibrate:
-            pareto_figure(rows, pareto_path(args.out))
+        pareto_figure(rows, pareto_path(args.out))
 
 
 if __name__ == "__main__":
