@@ -4,14 +4,13 @@ The fixed automatic step (:func:`granwave.core.timestep.suggest_timestep`) keeps
 term of the rule at or below the target, with ``t_c`` of the stiffest contact at the
 *expected* peak force. The adaptive step applies the same terms to the contact that is stiffest
 *now*: every ``every`` steps ``fix dt/gran_ep`` sets ``dt = fraction * t_c`` with
-``t_c = sqrt(2 m* / k)`` (the rule's ``t_c``) of the stiffest touching contact, and
-``dt <= pulse_fraction * T`` while the pulse lasts. The fractions are the rule's, the one of
-t_c with a margin (:data:`MARGIN`, below: the fixed step's over-resolution of the later, softer
-contacts is what keeps the error of the last contacts read within the target):
+``t_c = sqrt(2 m* / k)`` (the rule's ``t_c``) of the stiffest touching contact, and for a
+pulse ``dt <= pulse_fraction * window`` while the time is below ``window = T + WINDOW_TC t_c``.
+The fraction is the rule's, with a margin (:data:`MARGIN`, below, and why it is 1):
 ``fraction = min(MARGIN min(sqrt(e/(B g)), e/(C g) [jump]), 1/2)``, ``g`` the fixed rule's
-contacts-read factor (:func:`granwave.core.timestep.error_scale`), and
-``pulse_fraction = min(sqrt(e/A), 1/4, first step / T)``. The constants are read from
-:mod:`granwave.core.timestep` at call time, so a refit of the rule carries over.
+contacts-read factor (:func:`granwave.core.timestep.error_scale`) for the same load, and
+``pulse_fraction * window = min(sqrt(e/A) T [A > 0], T/4, first step)``. The constants are
+read from :mod:`granwave.core.timestep` at call time, so a refit of the rule carries over.
 """
 
 from __future__ import annotations
@@ -37,11 +36,11 @@ WINDOW_TC = 10.0
 # would make it at most the fixed step's. With the rule's contacts-read factor
 # (timestep.error_scale, which both steps take) the fixed step leaves that much room and more:
 # on the Table 1 runs (400 beads / 2 ms and 800 / 4 ms, e = 3e-3 to 1e-4) its worst error is
-# 0.02-0.9 of the target, and the adaptive step at m = 1 meets the target in all 16 fitted and
-# held-out cases (benchmarks/adaptive_step.py --calibrate; docs/accuracy.md, "Adaptive step").
-# So no margin: 1, at 0.47-0.69x the fixed step's steps. It relies on that room: a rule
-# without it (before the contacts-read factor) left the adaptive step 1.7-5.3x the fixed
-# step's error, and m = 0.5 then met the fixed step's error in 11 of 12 cases.
+# 0.016-1.2 of the target, and the adaptive step at m = 1 meets it in all 16 fitted and
+# held-out cases (0.07-0.97 of it; benchmarks/adaptive_step.py --calibrate; docs/accuracy.md,
+# "Adaptive step"). So no margin: 1, at 0.42-0.69x the fixed step's steps. It relies on that
+# room: a rule without it (before the contacts-read factor) left the adaptive step 1.7-5.3x
+# the fixed step's error, and m = 0.5 then met the fixed step's error in 11 of 12 cases.
 MARGIN = 1.0
 
 
