@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import step_search
 from scipy.optimize import brentq
 
 from granwave.chain import run_scene
@@ -275,25 +276,9 @@ def held_out_reference(scene: ChainScene) -> Reference:
 
 def largest_passing(scene: ChainScene, ref: Reference, target: float, start: float,
                     work: Path, rel: float = 0.05) -> float:
-    """Largest dt with error <= target, by bracketing up from ``start`` and bisecting.
-
-    The errors are not monotonic in dt (they scatter by ~2x between neighbours): the bracket is
-    the first failing step of a sqrt(2) ladder, and the bisection keeps the passing end.
-    """
-    lo, err = start, lammps_error(scene, ref, start, work)[0]
-    while err > target:                # the rule's step fails: go down
-        lo /= 2.0
-        err = lammps_error(scene, ref, lo, work)[0]
-    hi = lo * math.sqrt(2.0)
-    while lammps_error(scene, ref, hi, work)[0] <= target:
-        lo, hi = hi, hi * math.sqrt(2.0)
-    while hi / lo > 1.0 + rel:
-        mid = math.sqrt(lo * hi)
-        if lammps_error(scene, ref, mid, work)[0] <= target:
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    """Largest dt with error <= target (:func:`step_search.largest_passing`, the chain's error)."""
+    return step_search.largest_passing(lambda dt: lammps_error(scene, ref, dt, work)[0],
+                                       target, start, rel)
 
 
 def held_out(work: Path, target: float = 1e-3) -> list[dict[str, object]]:

@@ -1,0 +1,375 @@
+"""The time-step rule on packings (issue 9, item 2): held-out 2-D scenes at target_error = 1e-3.
+
+For every scene of :func:`scenes` (packings the rule was not fitted on: a periodic hexagonal
+strip under a row load, a free hexagonal packing hit on one bead by a short strong pulse, a
+disordered polydisperse packing hit on one bead, hexagonal packings hit by a striker, a square
+lattice of steel-like beads), runs ``inputs/packing.in`` through
+:func:`granwave.packing.run_packing` and measures:
+
+- the reference: the same scene at the rule's step / :data:`REF_DIVISOR`, and its convergence
+  (the largest relative peak difference between it and the step twice as large over the
+  contacts measured);
+- the error at a step: the largest |relative peak-force error| against the reference over the
+  contacts that yielded (reference peak above 1.01 F_y) and whose peak is final (their
+  ``alpha_max`` no longer grows after :data:`FINAL_BEFORE` t_end in the reference), each peak
+  read from ``alpha_max`` (updated by the pair style at every step) through the law
+  (:func:`granwave.chain.reference.peak_force`), contacts matched between runs by their pair of
+  atom IDs (a final contact missing from a run counts as an infinite error);
+- the rule's step at target_error = 1e-3 (``PackingScene(target_error=1e-3)``), its error, and
+  the largest step meeting 1e-3 (:func:`step_search.largest_passing`: a sqrt(2) ladder from the
+  rule's step and bisection to 5 %);
+- where the final contacts lie: their number, the distance from the load to the farthest one
+  (mean bead diameters; for a row load, along +y from row 0) and its contact hops from the load
+  (the fewest contacts on a path from the loaded bead, from the striker or from row 0, through
+  every contact the reference listed, the farthest one included).
+
+Writes ``packing_timestep.{csv,md}`` into ``--out`` (default ``docs/figures``). Run from the
+repository root::
+
+    .venv/bin/python benchmarks/packing_timestep.py             # ~5 minutes on 2 cores
+    .venv/bin/python benchmarks/packing_timestep.py --quick     # 2 small scenes, ~30 s
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import shutil
+import sys
+import tempfile
+import time
+import warnings
+from collections import deque
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import step_search
+from numpy.typing import NDArray
+
+from granwave.chain.reference import peak_force
+from granwave.core.contacts import ContactIndex
+from granwave.core.dumps import contact_frames
+from granwave.core.material import Material, reduced
+from granwave.core.streaming import Frame, LargestOverlap
+from granwave.core.timestep import contact_time, expected_peak_force
+from granwave.packing import PackingScene, run_packing
+from granwave.packing.analysis import contact_map, impact_of, row0
+from granwave.packing.prepare import prepare
+from granwave.packing.results import PackingResult
+
+TARGET = 1e-3
+REF_DIVISOR = 32            # the reference step: the rule's / 32; its check: the rule's / 16
+FINAL_BEFORE = 0.8          # a peak is final if alpha_max no longer grows after 0.8 t_end
+YIELDED = 1.01              # a contact yielded if its reference peak exceeds 1.01 F_y
+FRAMES = 100                # per-contact samples per run (alpha_max is exact at any sampling)
+STEEL = Material(E=200e9, nu=0.30, sigma_y=1e9, rho=7800.0)
+
+
+def scenes(quick: bool = False) -> dict[str, PackingScene]:
+    """The held-out packings, each with ``target_error`` = :data:`TARGET` (its rule's step).
+
+    ``t_end`` is long enough for the wave front (1 % of the peaks) to cross ~20-27 bead
+    diameters (~17-20 by 0.8 t_end); the packings are 30-33 diameters deep, so it does not reach
+    the side opposite the load.
+    """
+    e = TARGET
+    out = {
+        "hex strip, periodic, row 20 kN / 10 us": PackingScene(
+            lattice="hex", across=6, rows=40, periodic_across=True, load="row", P=20e3,
+            T=10e-6, t_end=400e-6, target_error=e),
+        "hex free, bead 500 kN / 0.2 us": PackingScene(
+            lattice="hex", across=41, rows=31, load="bead", P=500e3, T=0.2e-6, t_end=500e-6,
+            target_error=e),
+        "random s = 0.2, bead 20 kN / 10 us": PackingScene(
+            lattice="random", across=30, rows=30, polydispersity=0.2, seed=7, load="bead",
+            P=20e3, T=10e-6, t_end=500e-6, target_error=e),
+        "hex free, striker 10 m/s (one bead)": PackingScene(
+            lattice="hex", across=41, rows=31, load="striker", v=10.0, t_end=500e-6,
+            target_error=e),
+        "hex free, striker 20 m/s (two beads)": PackingScene(
+            lattice="hex", across=40, rows=31, load="striker", v=20.0, t_end=500e-6,
+            target_error=e),
+        "square, steel R 3 mm, bead 50 kN / 0.5 us": PackingScene(
+            lattice="square", across=31, rows=31, radius=3e-3, material=STEEL, load="bead",
+            P=50e3, T=0.5e-6, t_end=150e-6, target_error=e),
+    }
+    if quick:
+        out = {
+            "hex strip, periodic, row 20 kN / 10 us (quick)": PackingScene(
+                lattice="hex", across=4, rows=16, periodic_across=True, load="row", P=20e3,
+                T=10e-6, t_end=100e-6, target_error=e),
+            "hex free, striker 10 m/s (quick)": PackingScene(
+                lattice="hex", across=15, rows=13, load="striker", v=10.0, t_end=80e-6,
+                target_error=e),
+        }
+    return out
+
+
+def at_step(scene: PackingScene, dt: float) -> PackingScene:
+    """``scene`` at the fixed step ``dt``, sampled :data:`FRAMES` times."""
+    steps = round(scene.t_end / dt)
+    return scene.with_(dt=dt, target_error=None, sample_every=max(1, steps // FRAMES),
+                       thermo_every=max(1, steps // 20))
+
+
+@dataclass
+class Reference:
+    """The reference run's peaks, and which contacts the error is measured on."""
+
+    pairs: NDArray[np.int64]        # the final, yielded contacts (atom IDs)
+    peaks: NDArray[np.float64]      # their peak forces (N)
+    rstar: NDArray[np.float64]      # their reduced radii (m)
+    dt: float
+    contacts: int                   # contacts the reference listed
+    distance: float                 # farthest final contact from the load (mean diameters)
+    hops: int                       # its contact hops from the load
+    max_hops: int                   # the largest hops over the final contacts
+    wall: float
+
+
+def radii_of(result: PackingResult) -> dict[int, float]:
+    """Radius of every bead by atom ID, a striker (the ID after the packing's) included."""
+    ids = result.atoms["id"].astype(int)
+    radius = {int(i): float(r) for i, r in zip(ids, result.atoms["radius"], strict=True)}
+    if result.scene.load == "striker":     # packing.in gives it the largest radius
+        radius[int(ids.max()) + 1] = float(result.atoms["radius"].max())
+    return radius
+
+
+def peaks_of(result: PackingResult, pairs: NDArray[np.int64], rstar: NDArray[np.float64]
+             ) -> NDArray[np.float64]:
+    """Peak force of each contact of ``pairs`` in ``result``, from its alpha_max (N); NaN for
+    a contact the run never listed."""
+    law = result.scene.law()
+    index = ContactIndex(result.contacts.pairs)
+    cols, found = index.columns(pairs[:, 0].astype(float), pairs[:, 1].astype(float))
+    out = np.full(pairs.shape[0], np.nan)
+    am = result.alpha_max[cols]
+    out[np.nonzero(found)[0]] = [peak_force(law, float(r), float(a))
+                                 for r, a in zip(rstar[found], am, strict=True)]
+    return out
+
+
+def hops_from_load(result: PackingResult) -> dict[int, int]:
+    """Fewest contacts between each bead and the load, over every contact the run listed."""
+    ids = result.atoms["id"].astype(int)
+    if result.scene.load == "row":
+        start = [int(i) for i in ids[row0(result.atoms)]]
+    elif result.scene.load == "striker":
+        start = [int(ids.max()) + 1]
+    else:
+        start = [impact_of(result.scene, result.atoms).bead]
+    neighbours: dict[int, list[int]] = {}
+    for i, j in result.contacts.pairs[result.contacts.reached()]:
+        neighbours.setdefault(int(i), []).append(int(j))
+        neighbours.setdefault(int(j), []).append(int(i))
+    hops = dict.fromkeys(start, 0)
+    queue = deque(start)
+    while queue:
+        bead = queue.popleft()
+        for other in neighbours.get(bead, []):
+            if other not in hops:
+                hops[other] = hops[bead] + 1
+                queue.append(other)
+    return hops
+
+
+def until(frames: Iterator[Frame], cut: float) -> Iterator[Frame]:
+    """The frames at or before ``cut`` (s)."""
+    for frame in frames:
+        if frame.time > cut:
+            return
+        yield frame
+
+
+def reference(scene: PackingScene, work: Path) -> Reference:
+    """Run the reference and pick the contacts the error is measured on."""
+    t0 = time.perf_counter()
+    assert scene.dt is not None
+    dt = scene.dt / REF_DIVISOR
+    run = at_step(scene, dt)
+    directory = work / "reference"
+    result = run_packing(run, directory)
+    assert result is not None
+    law = scene.law()
+    radius = radii_of(result)
+    pairs = result.contacts.pairs
+    rstar = np.array([reduced(radius[int(i)], radius[int(j)]) for i, j in pairs])
+    peaks = np.array([peak_force(law, float(r), float(a))
+                      for r, a in zip(rstar, result.alpha_max, strict=True)])
+    yielded = peaks > YIELDED * np.array([law.force_y(float(r)) for r in rstar])
+    # final: alpha_max at FINAL_BEFORE t_end (from the dump, read by granwave's own reader) is
+    # already the final one (a yielded contact's record only grows)
+    index = ContactIndex(pairs)
+    frames = contact_frames(directory / "lammps" / "contacts.dump", index, dt)
+    early = LargestOverlap(len(index)).run(until(frames, FINAL_BEFORE * scene.t_end))
+    am_early = np.asarray(early["alpha_max"])
+    final = yielded & (am_early >= result.alpha_max * (1.0 - 1e-12))
+    # where they lie
+    cmap = contact_map(result)
+    distance = dict(zip(zip(cmap.id1.tolist(), cmap.id2.tolist(), strict=True),
+                        (cmap.distance / cmap.diameter).tolist(), strict=True))
+    hops = hops_from_load(result)
+    keep = np.nonzero(final)[0]
+    dist = [distance.get((int(pairs[k, 0]), int(pairs[k, 1])), 0.0) for k in keep]
+    hop = [min(hops.get(int(pairs[k, 0]), 10**9), hops.get(int(pairs[k, 1]), 10**9)) + 1
+           for k in keep]
+    far = int(np.argmax(dist)) if keep.size else 0
+    return Reference(pairs[keep], peaks[keep], rstar[keep], dt, len(index),
+                     float(dist[far]) if keep.size else math.nan,
+                     int(hop[far]) if keep.size else 0, max(hop, default=0),
+                     time.perf_counter() - t0)
+
+
+def error(scene: PackingScene, ref: Reference, dt: float, work: Path) -> float:
+    """Largest relative peak-force error over the reference's contacts at the step ``dt``."""
+    with tempfile.TemporaryDirectory(dir=work) as tmp:
+        try:
+            result = run_packing(at_step(scene, dt), tmp)
+        except Exception:                   # LAMMPS errors: omega dt, max_overlap
+            return math.inf
+        assert result is not None
+        peaks = peaks_of(result, ref.pairs, ref.rstar)
+    if not np.all(np.isfinite(peaks)):
+        return math.inf
+    return float(np.max(np.abs(peaks / ref.peaks - 1.0)))
+
+
+@dataclass
+class Row:
+    """One scene's measurements."""
+
+    scene: str
+    beads: int
+    load: str
+    tc: float
+    force: float
+    final: int
+    contacts: int
+    distance: float
+    hops: int
+    max_hops: int
+    dt: float
+    err: float
+    best: float
+    convergence: float
+    ref_dt: float
+    wall: float
+
+
+def load_text(scene: PackingScene) -> str:
+    if scene.load == "striker":
+        return f"striker {scene.v:g} m/s"
+    assert scene.P is not None and scene.T is not None
+    return f"{scene.load} {scene.P / 1e3:g} kN / {scene.T * 1e6:g} us"
+
+
+def measure(name: str, scene: PackingScene, work: Path) -> Row:
+    """The reference, the rule's error and the largest passing step of one scene."""
+    t0 = time.perf_counter()
+    if scene.lattice == "random" and scene.packing is None:
+        # prepared once (from the seed, at the preparation's own step), then reused by every run
+        (work / "prepared").mkdir(parents=True, exist_ok=True)
+        path = work / "prepared" / "packing.data"
+        prepare(scene, str(path))
+        scene = scene.with_(packing=str(path))
+    assert scene.dt is not None
+    load = scene.impact_load()
+    tc, force = contact_time(load), expected_peak_force(load)
+    print(f"{name}: {scene.grains} beads, rule dt = {scene.dt * 1e9:.4g} ns (t_c = "
+          f"{tc * 1e6:.3g} us, expected peak {force:.4g} N), {scene.steps} steps", flush=True)
+    ref = reference(scene, work / "ref")
+    print(f"   reference at dt/{REF_DIVISOR}: {ref.contacts} contacts, {ref.pairs.shape[0]} "
+          f"final yielded, farthest {ref.distance:.1f} d ({ref.hops} hops), "
+          f"{ref.wall:.1f} s", flush=True)
+    if ref.pairs.shape[0] < 3:
+        raise RuntimeError(f"{name}: only {ref.pairs.shape[0]} final yielded contacts")
+    convergence = error(scene, ref, 2.0 * ref.dt, work)
+    print(f"   convergence (dt/{REF_DIVISOR // 2} against dt/{REF_DIVISOR}): "
+          f"{convergence:.2e}", flush=True)
+    tried: dict[float, float] = {}
+
+    def measured(dt: float) -> float:
+        if dt not in tried:
+            tried[dt] = error(scene, ref, dt, work)
+            print(f"   dt = {dt * 1e9:8.4g} ns ({dt / scene.dt:.3f} x rule): error "
+                  f"{tried[dt]:.3e}", flush=True)
+        return tried[dt]
+
+    err = measured(scene.dt)
+    best = step_search.largest_passing(measured, TARGET, scene.dt)
+    shutil.rmtree(work / "ref", ignore_errors=True)
+    return Row(name, scene.grains, load_text(scene), tc, force, int(ref.pairs.shape[0]),
+               ref.contacts, ref.distance, ref.hops, ref.max_hops, scene.dt, err, best,
+               convergence, ref.dt, time.perf_counter() - t0)
+
+
+def in_band(r: Row) -> bool:
+    """The issue's band: error within 0.1-1x of the target, step within 2x of the largest."""
+    return 0.1 * TARGET <= r.err <= TARGET and r.best / r.dt <= 2.0
+
+
+def write(rows: list[Row], out: Path, wall: float, quick: bool) -> None:
+    """``packing_timestep.csv`` and ``packing_timestep.md``."""
+    names = ["scene", "beads", "load", "tc_s", "expected_peak_N", "final_contacts",
+             "contacts", "farthest_final_d", "farthest_final_hops", "max_final_hops",
+             "rule_dt_s", "err", "err_over_target", "largest_dt_s", "largest_over_rule",
+             "ref_dt_s", "ref_convergence", "wall_s", "in_band"]
+    with open(out / "packing_timestep.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for r in rows:
+            w.writerow([r.scene, r.beads, r.load, f"{r.tc:.6g}", f"{r.force:.6g}", r.final,
+                        r.contacts, f"{r.distance:.4g}", r.hops, r.max_hops, f"{r.dt:.6g}",
+                        f"{r.err:.4e}", f"{r.err / TARGET:.4g}", f"{r.best:.6g}",
+                        f"{r.best / r.dt:.4g}", f"{r.ref_dt:.6g}", f"{r.convergence:.3e}",
+                        f"{r.wall:.1f}", int(in_band(r))])
+    lines = ["# The time-step rule on packings (held-out)", "",
+             f"Generated by `benchmarks/packing_timestep.py{' --quick' if quick else ''}` in "
+             f"{wall:.0f} s; target_error = {TARGET:g}; reference at the rule's step / "
+             f"{REF_DIVISOR}, its convergence the largest relative peak difference between "
+             f"it and the rule's step / {REF_DIVISOR // 2}.", "",
+             "| scene | beads | load | t_c (us) | final contacts | farthest final (d, hops) | "
+             "rule dt (ns) | error | error / target | largest dt meeting 1e-3 (ns) | "
+             "largest / rule | reference convergence | in band |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r.scene} | {r.beads} | {r.load} | {r.tc * 1e6:.3g} | {r.final} | "
+                     f"{r.distance:.1f}, {r.hops} | {r.dt * 1e9:.4g} | {r.err:.2e} | "
+                     f"{r.err / TARGET:.2f} | {r.best * 1e9:.4g} | {r.best / r.dt:.2f} | "
+                     f"{r.convergence:.1e} | {'yes' if in_band(r) else 'no'} |")
+    (out / "packing_timestep.md").write_text("\n".join(lines) + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--out", type=Path, default=Path("docs/figures"))
+    parser.add_argument("--workdir", type=Path, default=None)
+    parser.add_argument("--quick", action="store_true", help="2 small scenes")
+    args = parser.parse_args(argv)
+    # a coarse pulse (the rule's step may spread it over few steps): measuring that is the point
+    warnings.filterwarnings("ignore", message="the time step dt")
+    warnings.filterwarnings("ignore", message="dt = .* meets target_error")
+    warnings.filterwarnings("ignore", message="LAMMPS WARNING: Fix halfsine")
+    args.out.mkdir(parents=True, exist_ok=True)
+    work = args.workdir or Path(tempfile.mkdtemp(prefix="packing_timestep_"))
+    work.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    rows = []
+    for name, scene in scenes(args.quick).items():
+        row = measure(name, scene, work)
+        rows.append(row)
+        print(f"   => error {row.err:.2e} ({row.err / TARGET:.2f} x target), largest "
+              f"{row.best * 1e9:.4g} ns ({row.best / row.dt:.2f} x rule), "
+              f"{'in' if in_band(row) else 'outside'} the band; {row.wall:.0f} s", flush=True)
+    wall = time.perf_counter() - start
+    write(rows, args.out, wall, args.quick)
+    print(f"wrote {args.out}/packing_timestep.{{csv,md}} in {wall:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
