@@ -65,6 +65,7 @@ REF_DIVISOR = 32            # the reference step: the rule's / 32; its check: th
 FINAL_BEFORE = 0.8          # a peak is final if alpha_max no longer grows after 0.8 t_end
 YIELDED = 1.01              # a contact yielded if its reference peak exceeds 1.01 F_y
 FRAMES = 100                # per-contact samples per run (alpha_max is exact at any sampling)
+REF_FRAMES = 500            # the reference's: ~t_c / 4 apart, to tell a leading pulse's peak
 STEEL = Material(E=200e9, nu=0.30, sigma_y=1e9, rho=7800.0)
 
 
@@ -108,10 +109,10 @@ def scenes(quick: bool = False) -> dict[str, PackingScene]:
     return out
 
 
-def at_step(scene: PackingScene, dt: float) -> PackingScene:
-    """``scene`` at the fixed step ``dt``, sampled :data:`FRAMES` times."""
+def at_step(scene: PackingScene, dt: float, frames: int = FRAMES) -> PackingScene:
+    """``scene`` at the fixed step ``dt``, sampled ``frames`` times."""
     steps = round(scene.t_end / dt)
-    return scene.with_(dt=dt, target_error=None, sample_every=max(1, steps // FRAMES),
+    return scene.with_(dt=dt, target_error=None, sample_every=max(1, steps // frames),
                        thermo_every=max(1, steps // 20))
 
 
@@ -122,11 +123,13 @@ class Reference:
     pairs: NDArray[np.int64]        # the final, yielded contacts (atom IDs)
     peaks: NDArray[np.float64]      # their peak forces (N)
     rstar: NDArray[np.float64]      # their reduced radii (m)
+    leading: NDArray[np.bool_]      # whose peak is that of their leading pulse (not overtaken)
     dt: float
     contacts: int                   # contacts the reference listed
     distance: float                 # farthest final contact from the load (mean diameters)
     hops: int                       # its contact hops from the load
     max_hops: int                   # the largest hops over the final contacts
+    top: float                      # the largest peak of any contact (N)
     wall: float
 
 
@@ -190,7 +193,7 @@ def reference(scene: PackingScene, work: Path) -> Reference:
     t0 = time.perf_counter()
     assert scene.dt is not None
     dt = scene.dt / REF_DIVISOR
-    run = at_step(scene, dt)
+    run = at_step(scene, dt, REF_FRAMES)
     directory = work / "reference"
     result = run_packing(run, directory)
     assert result is not None
@@ -218,36 +221,41 @@ def reference(scene: PackingScene, work: Path) -> Reference:
     hop = [min(hops.get(int(pairs[k, 0]), 10**9), hops.get(int(pairs[k, 1]), 10**9)) + 1
            for k in keep]
     far = int(np.argmax(dist)) if keep.size else 0
-    return Reference(pairs[keep], peaks[keep], rstar[keep], dt, len(index),
+    leading = ~result.contacts.overtaken[keep]
+    return Reference(pairs[keep], peaks[keep], rstar[keep], leading, dt, len(index),
                      float(dist[far]) if keep.size else math.nan,
                      int(hop[far]) if keep.size else 0, max(hop, default=0),
-                     time.perf_counter() - t0)
+                     float(peaks.max()), time.perf_counter() - t0)
 
 
-def error(scene: PackingScene, ref: Reference, dt: float, work: Path) -> float:
-    """Largest relative peak-force error over the reference's contacts at the step ``dt``."""
+def error(scene: PackingScene, ref: Reference, dt: float, work: Path) -> tuple[float, float]:
+    """Largest relative peak-force error at the step ``dt`` over the reference's contacts, and
+    over those whose peak is their leading pulse's (inf if a run fails or misses a contact)."""
     with tempfile.TemporaryDirectory(dir=work) as tmp:
         try:
             result = run_packing(at_step(scene, dt), tmp)
         except Exception:                   # LAMMPS errors: omega dt, max_overlap
-            return math.inf
+            return math.inf, math.inf
         assert result is not None
         peaks = peaks_of(result, ref.pairs, ref.rstar)
-    if not np.all(np.isfinite(peaks)):
-        return math.inf
-    return float(np.max(np.abs(peaks / ref.peaks - 1.0)))
+    err = np.abs(peaks / ref.peaks - 1.0)
+    err[~np.isfinite(err)] = math.inf
+    return float(np.max(err)), float(np.max(err[ref.leading], initial=0.0))
 
 
 @dataclass
 class Row:
-    """One scene's measurements."""
+    """One scene's measurements (errors: over every final contact, and over those whose peak
+    is their leading pulse's)."""
 
     scene: str
     beads: int
     load: str
     tc: float
-    force: float
+    force: float                    # the rule's expected peak force (N)
+    top: float                      # the reference's largest peak (N)
     final: int
+    leading: int
     contacts: int
     distance: float
     hops: int
@@ -255,12 +263,15 @@ class Row:
     dt: float
     err: float
     best: float
+    err_leading: float
+    best_leading: float
     convergence: float
     ref_dt: float
     wall: float
 
 
 def load_text(scene: PackingScene) -> str:
+    """The load, as the table names it."""
     if scene.load == "striker":
         return f"striker {scene.v:g} m/s"
     assert scene.P is not None and scene.T is not None
@@ -282,65 +293,78 @@ def measure(name: str, scene: PackingScene, work: Path) -> Row:
     print(f"{name}: {scene.grains} beads, rule dt = {scene.dt * 1e9:.4g} ns (t_c = "
           f"{tc * 1e6:.3g} us, expected peak {force:.4g} N), {scene.steps} steps", flush=True)
     ref = reference(scene, work / "ref")
-    print(f"   reference at dt/{REF_DIVISOR}: {ref.contacts} contacts, {ref.pairs.shape[0]} "
-          f"final yielded, farthest {ref.distance:.1f} d ({ref.hops} hops), "
-          f"{ref.wall:.1f} s", flush=True)
+    print(f"   reference at dt/{REF_DIVISOR}: {ref.contacts} contacts, largest peak "
+          f"{ref.top:.4g} N, {ref.pairs.shape[0]} final yielded ({int(ref.leading.sum())} "
+          f"leading), farthest {ref.distance:.1f} d ({ref.hops} hops), {ref.wall:.1f} s",
+          flush=True)
     if ref.pairs.shape[0] < 3:
         raise RuntimeError(f"{name}: only {ref.pairs.shape[0]} final yielded contacts")
-    convergence = error(scene, ref, 2.0 * ref.dt, work)
+    convergence = error(scene, ref, 2.0 * ref.dt, work)[0]
     print(f"   convergence (dt/{REF_DIVISOR // 2} against dt/{REF_DIVISOR}): "
           f"{convergence:.2e}", flush=True)
-    tried: dict[float, float] = {}
+    tried: dict[float, tuple[float, float]] = {}
 
-    def measured(dt: float) -> float:
+    def measured(dt: float) -> tuple[float, float]:
         if dt not in tried:
             tried[dt] = error(scene, ref, dt, work)
             print(f"   dt = {dt * 1e9:8.4g} ns ({dt / scene.dt:.3f} x rule): error "
-                  f"{tried[dt]:.3e}", flush=True)
+                  f"{tried[dt][0]:.3e} (leading peaks {tried[dt][1]:.3e})", flush=True)
         return tried[dt]
 
-    err = measured(scene.dt)
-    best = step_search.largest_passing(measured, TARGET, scene.dt)
+    err, err_leading = measured(scene.dt)
+    best = step_search.largest_passing(lambda dt: measured(dt)[0], TARGET, scene.dt)
+    best_leading = step_search.largest_passing(lambda dt: measured(dt)[1], TARGET, scene.dt)
     shutil.rmtree(work / "ref", ignore_errors=True)
-    return Row(name, scene.grains, load_text(scene), tc, force, int(ref.pairs.shape[0]),
-               ref.contacts, ref.distance, ref.hops, ref.max_hops, scene.dt, err, best,
+    return Row(name, scene.grains, load_text(scene), tc, force, ref.top,
+               int(ref.pairs.shape[0]), int(ref.leading.sum()), ref.contacts, ref.distance,
+               ref.hops, ref.max_hops, scene.dt, err, best, err_leading, best_leading,
                convergence, ref.dt, time.perf_counter() - t0)
 
 
-def in_band(r: Row) -> bool:
+def in_band(err: float, ratio: float) -> bool:
     """The issue's band: error within 0.1-1x of the target, step within 2x of the largest."""
-    return 0.1 * TARGET <= r.err <= TARGET and r.best / r.dt <= 2.0
+    return 0.1 * TARGET <= err <= TARGET and ratio <= 2.0
 
 
 def write(rows: list[Row], out: Path, wall: float, quick: bool) -> None:
     """``packing_timestep.csv`` and ``packing_timestep.md``."""
-    names = ["scene", "beads", "load", "tc_s", "expected_peak_N", "final_contacts",
-             "contacts", "farthest_final_d", "farthest_final_hops", "max_final_hops",
-             "rule_dt_s", "err", "err_over_target", "largest_dt_s", "largest_over_rule",
-             "ref_dt_s", "ref_convergence", "wall_s", "in_band"]
+    names = ["scene", "beads", "load", "tc_s", "expected_peak_N", "reference_largest_peak_N",
+             "final_contacts", "leading_final_contacts", "contacts", "farthest_final_d",
+             "farthest_final_hops", "max_final_hops", "rule_dt_s", "err", "err_over_target",
+             "largest_dt_s", "largest_over_rule", "in_band", "err_leading",
+             "largest_dt_leading_s", "in_band_leading", "ref_dt_s", "ref_convergence",
+             "wall_s"]
     with open(out / "packing_timestep.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(names)
         for r in rows:
-            w.writerow([r.scene, r.beads, r.load, f"{r.tc:.6g}", f"{r.force:.6g}", r.final,
-                        r.contacts, f"{r.distance:.4g}", r.hops, r.max_hops, f"{r.dt:.6g}",
-                        f"{r.err:.4e}", f"{r.err / TARGET:.4g}", f"{r.best:.6g}",
-                        f"{r.best / r.dt:.4g}", f"{r.ref_dt:.6g}", f"{r.convergence:.3e}",
-                        f"{r.wall:.1f}", int(in_band(r))])
+            w.writerow([r.scene, r.beads, r.load, f"{r.tc:.6g}", f"{r.force:.6g}",
+                        f"{r.top:.6g}", r.final, r.leading, r.contacts, f"{r.distance:.4g}",
+                        r.hops, r.max_hops, f"{r.dt:.6g}", f"{r.err:.4e}",
+                        f"{r.err / TARGET:.4g}", f"{r.best:.6g}", f"{r.best / r.dt:.4g}",
+                        int(in_band(r.err, r.best / r.dt)), f"{r.err_leading:.4e}",
+                        f"{r.best_leading:.6g}",
+                        int(in_band(r.err_leading, r.best_leading / r.dt)), f"{r.ref_dt:.6g}",
+                        f"{r.convergence:.3e}", f"{r.wall:.1f}"])
     lines = ["# The time-step rule on packings (held-out)", "",
              f"Generated by `benchmarks/packing_timestep.py{' --quick' if quick else ''}` in "
              f"{wall:.0f} s; target_error = {TARGET:g}; reference at the rule's step / "
              f"{REF_DIVISOR}, its convergence the largest relative peak difference between "
-             f"it and the rule's step / {REF_DIVISOR // 2}.", "",
-             "| scene | beads | load | t_c (us) | final contacts | farthest final (d, hops) | "
-             "rule dt (ns) | error | error / target | largest dt meeting 1e-3 (ns) | "
-             "largest / rule | reference convergence | in band |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"it and the rule's step / {REF_DIVISOR // 2}. Errors over every final yielded "
+             "contact, and (last columns) over those whose peak is their leading pulse's.", "",
+             "| scene | beads | load | t_c (us) | expected / largest reference peak (N) | "
+             "final contacts | farthest final (d, hops) | rule dt (ns) | error | "
+             "error / target | largest dt meeting 1e-3 (ns) | largest / rule | in band | "
+             "reference convergence | leading: contacts, error / target, largest / rule |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r.scene} | {r.beads} | {r.load} | {r.tc * 1e6:.3g} | {r.final} | "
-                     f"{r.distance:.1f}, {r.hops} | {r.dt * 1e9:.4g} | {r.err:.2e} | "
-                     f"{r.err / TARGET:.2f} | {r.best * 1e9:.4g} | {r.best / r.dt:.2f} | "
-                     f"{r.convergence:.1e} | {'yes' if in_band(r) else 'no'} |")
+        lines.append(f"| {r.scene} | {r.beads} | {r.load} | {r.tc * 1e6:.3g} | "
+                     f"{r.force:.4g} / {r.top:.4g} | {r.final} | {r.distance:.1f}, {r.hops} | "
+                     f"{r.dt * 1e9:.4g} | {r.err:.2e} | {r.err / TARGET:.2f} | "
+                     f"{r.best * 1e9:.4g} | {r.best / r.dt:.2f} | "
+                     f"{'yes' if in_band(r.err, r.best / r.dt) else 'no'} | "
+                     f"{r.convergence:.1e} | {r.leading}, {r.err_leading / TARGET:.2f}, "
+                     f"{r.best_leading / r.dt:.2f} |")
     (out / "packing_timestep.md").write_text("\n".join(lines) + "\n")
 
 
@@ -362,9 +386,12 @@ def main(argv: list[str] | None = None) -> int:
     for name, scene in scenes(args.quick).items():
         row = measure(name, scene, work)
         rows.append(row)
+        band = in_band(row.err, row.best / row.dt)
         print(f"   => error {row.err:.2e} ({row.err / TARGET:.2f} x target), largest "
               f"{row.best * 1e9:.4g} ns ({row.best / row.dt:.2f} x rule), "
-              f"{'in' if in_band(row) else 'outside'} the band; {row.wall:.0f} s", flush=True)
+              f"{'in' if band else 'outside'} the band; leading peaks: "
+              f"{row.err_leading / TARGET:.2f} x target, largest {row.best_leading / row.dt:.2f}"
+              f" x rule; {row.wall:.0f} s", flush=True)
     wall = time.perf_counter() - start
     write(rows, args.out, wall, args.quick)
     print(f"wrote {args.out}/packing_timestep.{{csv,md}} in {wall:.0f} s")
