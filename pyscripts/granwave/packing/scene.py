@@ -178,16 +178,84 @@ class PackingScene(SceneData):
 
     def impact_load(self) -> ImpactLoad:
         """What the time-step rule needs: the loaded bead against a neighbour (a striker of the
-        beads' radius against the bead it hits, as if it hit one), and the pulse or the
-        striker's speed."""
+        beads' radius against the bead it hits), and the pulse or the striker's speed, scaled
+        by ``sqrt(load_share())``.
+
+        The rule estimates the peak force at contact 1 of a chain, whose loaded bead meets one
+        neighbour; a lattice's loaded bead (or row, or striker) may share its energy among
+        several contacts at an angle (:meth:`load_share`), and the load given to the rule is the
+        chain's pulse (or speed) that puts the same energy into one contact: ``P sqrt(share)``
+        with the same ``T`` (the impulse, so the collision's energy, scales by the share) or
+        ``v sqrt(share)``.
+        """
         pairs = np.array([[self.radius, self.radius]])
         if self.lattice == "random":      # the smallest beads meet the stiffest contacts
             small = self.radius * (1.0 - self.polydispersity)
             pairs = np.array([[self.radius, self.radius], [small, small]])
+        scale = math.sqrt(self.load_share())
         if self.load == "striker":
-            return ImpactLoad(self.law(), self.material, pairs, 0.0, 0.0, speed=self.v)
+            assert self.v is not None
+            return ImpactLoad(self.law(), self.material, pairs, 0.0, 0.0, speed=self.v * scale)
         assert self.P is not None and self.T is not None
-        return ImpactLoad(self.law(), self.material, pairs, float(self.P), float(self.T))
+        return ImpactLoad(self.law(), self.material, pairs, float(self.P) * scale, float(self.T))
+
+    def load_share(self) -> float:
+        """The most loaded contact's energy at the load, as a fraction of a chain's contact 1.
+
+        In a chain the loaded bead (speed v from the pulse's impulse, or a striker's) meets one
+        bead, and the two-bead collision puts ``m v^2 / 4`` into their contact (equal beads).
+        Here the loaded body meets the beads ahead of it (initially at rest, free during the
+        collision, as the chain's estimate assumes) along unit normals ``n_j`` with
+        ``n_j . d > 0`` (``d`` the load's direction). When every contact has stopped closing
+        (a perfectly plastic collision), the body moves at ``u = m M^-1 v d``,
+        ``M = m I + sum_j m n_j n_j^T``, contact j has passed the impulse
+        ``J_j = m u . n_j`` and taken the energy ``J_j (v d . n_j) / 2`` (the energy of a plastic
+        impulse; the shares add up to the collision's loss). The share is the largest of these
+        over ``m v^2 / 4``:
+
+        - a bead load along +y on row 0 of a hexagonal lattice: two contacts at 30 degrees
+          from +y, ``u = v / 2.5``, share 3/5 (0.6); a square lattice: one contact ahead, 1;
+        - a striker: 1 if it meets one bead (odd ``across``), 3/5 if two (even ``across``: at
+          30 degrees either side of its path, as a hexagonal bead load);
+        - a row load: row 0 against row 1 is the 1-D collision of two rows (no bead moves
+          across), whose energy, that of a chain's pair of beads, goes into every contact of a
+          bead ahead: 1/2 for a periodic hexagonal strip (two contacts per bead), 1 for a
+          square lattice; a free hexagonal row's end beads meet one bead ahead each, which as a
+          bead load gives 3/4 (its neighbour is also pushed by the next bead of row 0, so 3/4
+          bounds it);
+        - 1 (the chain's, on the safe side) for random and stored packings, whose geometry
+          at the load is not known before the run, and wherever no bead lies ahead.
+        """
+        if self.lattice == "random" or self.packing is not None:
+            return 1.0
+        hexagonal = self.lattice == "hex"
+        if self.load == "row":
+            if self.rows < 2 or not hexagonal:
+                return 1.0
+            return 0.5 if self.periodic_across else (0.75 if self.across >= 2 else 1.0)
+        if self.load == "striker":
+            if self.across % 2 == 1:
+                return 1.0
+            return _plastic_share([(-0.5, math.sqrt(3.0) / 2.0), (0.5, math.sqrt(3.0) / 2.0)],
+                                  (0.0, 1.0))
+        # a bead load: row 0's bead i and its lattice neighbours
+        i = (self.across - 1) // 2
+        normals = []
+        if i + 1 < self.across:
+            normals.append((1.0, 0.0))
+        if i >= 1:
+            normals.append((-1.0, 0.0))
+        if self.rows >= 2:
+            if not hexagonal:
+                normals.append((0.0, 1.0))
+            else:               # row 1 at (k + 1/2) a, k < across - 1 (all k when periodic)
+                up = math.sqrt(3.0) / 2.0
+                if self.periodic_across or i <= self.across - 2:
+                    normals.append((0.5, up))
+                if self.periodic_across or i >= 1:
+                    normals.append((-0.5, up))
+        angle = math.radians(self.direction)
+        return _plastic_share(normals, (math.cos(angle), math.sin(angle)))
 
     def variables(self, out: str, packing: str | None = None) -> dict[str, str]:
         """The ``-var`` settings of ``inputs/packing.in`` for this scene, writing into ``out``.
@@ -235,3 +303,16 @@ class PackingScene(SceneData):
                 f"{2.0 * (1.0 + self.polydispersity):g}: contacts are keyed by atom ID, so a "
                 "bead must not touch two images of one neighbour")
 
+
+def _plastic_share(normals: list[tuple[float, float]], direction: tuple[float, float]) -> float:
+    """The largest contact energy of a plastic collision, over a chain's (:meth:`PackingScene.
+    load_share`): a bead moving along the unit ``direction`` meets equal beads at rest along the
+    unit ``normals``; those with ``n . d <= 0`` are not compressed. 1 if none is."""
+    d = np.asarray(direction, dtype=float)
+    n = np.array([v for v in normals if float(np.dot(v, d)) > 1e-12], dtype=float)
+    if n.size == 0:
+        return 1.0
+    mass = np.eye(2) + n.T @ n                  # M / m
+    u = np.linalg.solve(mass, d)                # u / v
+    energy = 0.5 * (n @ u) * (n @ d)            # J_j (v d . n_j) / 2, over m v^2
+    return float(energy.max() / 0.25)
