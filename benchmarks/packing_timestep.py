@@ -1,10 +1,10 @@
 """The time-step rule on packings (issue 9, item 2): held-out 2-D scenes at target_error = 1e-3.
 
 For every scene of :func:`scenes` (packings the rule was not fitted on: a periodic hexagonal
-strip under a row load, a free hexagonal packing hit on one bead by a short strong pulse, a
-disordered polydisperse packing hit on one bead, hexagonal packings hit by a striker, a square
-lattice of steel-like beads), runs ``inputs/packing.in`` through
-:func:`granwave.packing.run_packing` and measures:
+strip under a row load, a free hexagonal packing hit on one bead by a short strong pulse, two
+disordered polydisperse packings hit on one bead, hexagonal packings hit by a striker meeting one
+bead or two, a square lattice of steel-like beads; all pag printed), runs ``inputs/packing.in``
+through :func:`granwave.packing.run_packing` and measures:
 
 - the reference: the same scene at the rule's step / :data:`REF_DIVISOR`, and its convergence
   (the largest relative peak difference between it and the step twice as large over the
@@ -26,7 +26,7 @@ lattice of steel-like beads), runs ``inputs/packing.in`` through
 Writes ``packing_timestep.{csv,md}`` into ``--out`` (default ``docs/figures``). Run from the
 repository root::
 
-    .venv/bin/python benchmarks/packing_timestep.py             # ~5 minutes on 2 cores
+    .venv/bin/python benchmarks/packing_timestep.py             # ~3 minutes on 2 cores
     .venv/bin/python benchmarks/packing_timestep.py --quick     # 2 small scenes, ~30 s
 """
 
@@ -87,6 +87,9 @@ def scenes(quick: bool = False) -> dict[str, PackingScene]:
         "random s = 0.2, bead 20 kN / 10 us": PackingScene(
             lattice="random", across=30, rows=30, polydispersity=0.2, seed=7, load="bead",
             P=20e3, T=10e-6, t_end=500e-6, target_error=e),
+        "random s = 0.1, bead 500 kN / 0.2 us": PackingScene(
+            lattice="random", across=30, rows=30, polydispersity=0.1, seed=11, load="bead",
+            P=500e3, T=0.2e-6, t_end=500e-6, target_error=e),
         "hex free, striker 10 m/s (one bead)": PackingScene(
             lattice="hex", across=41, rows=31, load="striker", v=10.0, t_end=500e-6,
             target_error=e),

@@ -64,8 +64,10 @@ class PackingScene(SceneData):
         Time step (s); default 5 ns, or the step ``target_error`` asks for.
     target_error : float, optional
         Largest relative peak-force error wanted; the time step follows from the chain rule
-        (:func:`granwave.core.timestep.suggest_timestep`) applied to the loaded bead and its
-        neighbour. Pulse loads only; not yet validated on packings (docs/packing.md).
+        (:func:`granwave.core.timestep.suggest_timestep`) applied to the loaded bead (or the
+        striker) and a neighbour, with the load's energy shared among the contacts it meets
+        (:meth:`impact_load`). Measured on held-out packings in docs/accuracy.md ("The rule on
+        packings (held-out)").
     t_end : float
         Simulated time (s).
     sample_every : int
