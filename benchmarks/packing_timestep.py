@@ -127,6 +127,7 @@ class Reference:
     peaks: NDArray[np.float64]      # their peak forces (N)
     rstar: NDArray[np.float64]      # their reduced radii (m)
     leading: NDArray[np.bool_]      # whose peak is that of their leading pulse (not overtaken)
+    contact_hops: NDArray[np.int64]  # each one's contact hops from the load
     dt: float
     contacts: int                   # contacts the reference listed
     distance: float                 # farthest final contact from the load (mean diameters)
@@ -225,25 +226,47 @@ def reference(scene: PackingScene, work: Path) -> Reference:
            for k in keep]
     far = int(np.argmax(dist)) if keep.size else 0
     leading = ~result.contacts.overtaken[keep]
-    return Reference(pairs[keep], peaks[keep], rstar[keep], leading, dt, len(index),
+    return Reference(pairs[keep], peaks[keep], rstar[keep], leading,
+                     np.asarray(hop, dtype=np.int64), dt, len(index),
                      float(dist[far]) if keep.size else math.nan,
                      int(hop[far]) if keep.size else 0, max(hop, default=0),
                      float(peaks.max()), time.perf_counter() - t0)
 
 
-def error(scene: PackingScene, ref: Reference, dt: float, work: Path) -> tuple[float, float]:
-    """Largest relative peak-force error at the step ``dt`` over the reference's contacts, and
-    over those whose peak is their leading pulse's (inf if a run fails or misses a contact)."""
+def contact_errors(scene: PackingScene, ref: Reference, dt: float, work: Path
+                   ) -> NDArray[np.float64]:
+    """|Relative peak-force error| of each of the reference's contacts at the step ``dt`` (inf
+    for all if the run fails, for a contact the run never listed)."""
     with tempfile.TemporaryDirectory(dir=work) as tmp:
         try:
             result = run_packing(at_step(scene, dt), tmp)
         except Exception:                   # LAMMPS errors: omega dt, max_overlap
-            return math.inf, math.inf
+            return np.full(ref.pairs.shape[0], math.inf)
         assert result is not None
         peaks = peaks_of(result, ref.pairs, ref.rstar)
     err = np.abs(peaks / ref.peaks - 1.0)
     err[~np.isfinite(err)] = math.inf
+    return err
+
+
+def error(scene: PackingScene, ref: Reference, dt: float, work: Path) -> tuple[float, float]:
+    """Largest relative peak-force error at the step ``dt`` over the reference's contacts, and
+    over those whose peak is their leading pulse's (inf if a run fails or misses a contact)."""
+    err = contact_errors(scene, ref, dt, work)
     return float(np.max(err)), float(np.max(err[ref.leading], initial=0.0))
+
+
+HOPS = (5, 10, 15, 20)          # the error over the final contacts within these hops of the load
+
+
+def by_hops(err: NDArray[np.float64], hops: NDArray[np.int64]) -> list[tuple[int, float]]:
+    """(contacts, largest error) over the final contacts within each of :data:`HOPS` hops, and
+    over all."""
+    out = []
+    for limit in (*HOPS, int(hops.max())):
+        sel = hops <= limit
+        out.append((int(sel.sum()), float(np.max(err[sel], initial=0.0))))
+    return out
 
 
 @dataclass
@@ -268,6 +291,8 @@ class Row:
     best: float
     err_leading: float
     best_leading: float
+    hops_rule: list[tuple[int, float]]      # by_hops at the rule's step
+    hops_double: list[tuple[int, float]]    # and at twice it
     convergence: float
     ref_dt: float
     wall: float
@@ -317,11 +342,13 @@ def measure(name: str, scene: PackingScene, work: Path) -> Row:
     err, err_leading = measured(scene.dt)
     best = step_search.largest_passing(lambda dt: measured(dt)[0], TARGET, scene.dt)
     best_leading = step_search.largest_passing(lambda dt: measured(dt)[1], TARGET, scene.dt)
+    hops_rule = by_hops(contact_errors(scene, ref, scene.dt, work), ref.contact_hops)
+    hops_double = by_hops(contact_errors(scene, ref, 2.0 * scene.dt, work), ref.contact_hops)
     shutil.rmtree(work / "ref", ignore_errors=True)
     return Row(name, scene.grains, load_text(scene), tc, force, ref.top,
                int(ref.pairs.shape[0]), int(ref.leading.sum()), ref.contacts, ref.distance,
                ref.hops, ref.max_hops, scene.dt, err, best, err_leading, best_leading,
-               convergence, ref.dt, time.perf_counter() - t0)
+               hops_rule, hops_double, convergence, ref.dt, time.perf_counter() - t0)
 
 
 def in_band(err: float, ratio: float) -> bool:
@@ -368,6 +395,15 @@ def write(rows: list[Row], out: Path, wall: float, quick: bool) -> None:
                      f"{'yes' if in_band(r.err, r.best / r.dt) else 'no'} | "
                      f"{r.convergence:.1e} | {r.leading}, {r.err_leading / TARGET:.2f}, "
                      f"{r.best_leading / r.dt:.2f} |")
+    lines += ["", "Largest error over the final contacts within k contact hops of the load "
+              "(their number in brackets), at the rule's step / at twice it:", "",
+              "| scene | " + " | ".join(f"<= {k}" for k in HOPS) + " | all (max hops) |",
+              "|---|" + "---|" * (len(HOPS) + 1)]
+    for r in rows:
+        cells = [f"{a[1]:.1e} / {b[1]:.1e} ({a[0]})"
+                 for a, b in zip(r.hops_rule, r.hops_double, strict=True)]
+        cells[-1] += f" ({r.max_hops})"
+        lines.append(f"| {r.scene} | " + " | ".join(cells) + " |")
     (out / "packing_timestep.md").write_text("\n".join(lines) + "\n")
 
 
