@@ -54,7 +54,7 @@ from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_frames
 from granwave.core.material import Material, reduced
 from granwave.core.streaming import Frame, LargestOverlap
-from granwave.core.timestep import contact_time, expected_peak_force
+from granwave.core.timestep import N_REF, Q, contact_time, expected_error, expected_peak_force
 from granwave.packing import PackingScene, run_packing
 from granwave.packing.analysis import contact_map, impact_of, row0
 from granwave.packing.prepare import prepare
@@ -293,6 +293,9 @@ class Row:
     best_leading: float
     hops_rule: list[tuple[int, float]]      # by_hops at the rule's step
     hops_double: list[tuple[int, float]]    # and at twice it
+    bound: float                            # the rule's bound at its step (its contacts read)
+    contacts_load: float | None             # the contacts read the load carries
+    bound_double: float                     # and at twice it
     convergence: float
     ref_dt: float
     wall: float
@@ -348,12 +351,22 @@ def measure(name: str, scene: PackingScene, work: Path) -> Row:
     return Row(name, scene.grains, load_text(scene), tc, force, ref.top,
                int(ref.pairs.shape[0]), int(ref.leading.sum()), ref.contacts, ref.distance,
                ref.hops, ref.max_hops, scene.dt, err, best, err_leading, best_leading,
-               hops_rule, hops_double, convergence, ref.dt, time.perf_counter() - t0)
+               hops_rule, hops_double, expected_error(load, scene.dt), load.contacts,
+               expected_error(load, 2.0 * scene.dt), convergence, ref.dt,
+               time.perf_counter() - t0)
 
 
 def in_band(err: float, ratio: float) -> bool:
     """The issue's band: error within 0.1-1x of the target, step within 2x of the largest."""
     return 0.1 * TARGET <= err <= TARGET and ratio <= 2.0
+
+
+def contacts_read(err: float, bound: float, contacts: float | None) -> float:
+    """The contacts read that would make the rule's bound equal the measured error: the bound
+    grows as ``(n / N_REF)^Q`` (:func:`granwave.core.timestep.error_scale`), so
+    ``n = n_load (err / bound)^(1/Q)``, ``n_load`` the contacts the load carries (``N_REF`` if
+    none)."""
+    return (N_REF if contacts is None else contacts) * (err / bound) ** (1.0 / Q)
 
 
 def write(rows: list[Row], out: Path, wall: float, quick: bool) -> None:
@@ -404,6 +417,19 @@ def write(rows: list[Row], out: Path, wall: float, quick: bool) -> None:
                  for a, b in zip(r.hops_rule, r.hops_double, strict=True)]
         cells[-1] += f" ({r.max_hops})"
         lines.append(f"| {r.scene} | " + " | ".join(cells) + " |")
+    lines += ["", "The rule's bound (`expected_error`) at its step and at twice it, against the "
+              "error measured, and the contacts read that would make the bound equal the "
+              "error (`contacts_read`, the rule's (n / N_REF)^Q with N_REF = "
+              f"{N_REF:g}, Q = {Q:g}):", "",
+              "| scene | contacts the load carries | bound at rule dt / 2 dt | error at rule dt "
+              "/ 2 dt | contacts read at rule dt / 2 dt |", "|---|---|---|---|---|"]
+    for r in rows:
+        e2 = r.hops_double[-1][1]
+        carried = "none" if r.contacts_load is None else f"{r.contacts_load:.3g}"
+        lines.append(f"| {r.scene} | {carried} | {r.bound:.2e} / {r.bound_double:.2e} | "
+                     f"{r.err:.2e} / {e2:.2e} | "
+                     f"{contacts_read(r.err, r.bound, r.contacts_load):.3g} / "
+                     f"{contacts_read(e2, r.bound_double, r.contacts_load):.3g} |")
     (out / "packing_timestep.md").write_text("\n".join(lines) + "\n")
 
 
@@ -415,7 +441,6 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     # a coarse pulse (the rule's step may spread it over few steps): measuring that is the point
     warnings.filterwarnings("ignore", message="the time step dt")
-    warnings.filterwarnings("ignore", message="dt = .* meets target_error")
     warnings.filterwarnings("ignore", message="LAMMPS WARNING: Fix halfsine")
     args.out.mkdir(parents=True, exist_ok=True)
     work = args.workdir or Path(tempfile.mkdtemp(prefix="packing_timestep_"))
