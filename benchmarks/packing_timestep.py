@@ -333,20 +333,26 @@ def measure(name: str, scene: PackingScene, work: Path) -> Row:
     convergence = error(scene, ref, 2.0 * ref.dt, work)[0]
     print(f"   convergence (dt/{REF_DIVISOR // 2} against dt/{REF_DIVISOR}): "
           f"{convergence:.2e}", flush=True)
-    tried: dict[float, tuple[float, float]] = {}
+    tried: dict[float, NDArray[np.float64]] = {}
 
     def measured(dt: float) -> tuple[float, float]:
         if dt not in tried:
-            tried[dt] = error(scene, ref, dt, work)
+            tried[dt] = contact_errors(scene, ref, dt, work)
+        err = tried[dt]
+        summary = float(np.max(err)), float(np.max(err[ref.leading], initial=0.0))
+        if dt not in printed:
+            printed.add(dt)
             print(f"   dt = {dt * 1e9:8.4g} ns ({dt / scene.dt:.3f} x rule): error "
-                  f"{tried[dt][0]:.3e} (leading peaks {tried[dt][1]:.3e})", flush=True)
-        return tried[dt]
+                  f"{summary[0]:.3e} (leading peaks {summary[1]:.3e})", flush=True)
+        return summary
 
+    printed: set[float] = set()
     err, err_leading = measured(scene.dt)
     best = step_search.largest_passing(lambda dt: measured(dt)[0], TARGET, scene.dt)
     best_leading = step_search.largest_passing(lambda dt: measured(dt)[1], TARGET, scene.dt)
-    hops_rule = by_hops(contact_errors(scene, ref, scene.dt, work), ref.contact_hops)
-    hops_double = by_hops(contact_errors(scene, ref, 2.0 * scene.dt, work), ref.contact_hops)
+    measured(2.0 * scene.dt)
+    hops_rule = by_hops(tried[scene.dt], ref.contact_hops)
+    hops_double = by_hops(tried[2.0 * scene.dt], ref.contact_hops)
     shutil.rmtree(work / "ref", ignore_errors=True)
     return Row(name, scene.grains, load_text(scene), tc, force, ref.top,
                int(ref.pairs.shape[0]), int(ref.leading.sum()), ref.contacts, ref.distance,

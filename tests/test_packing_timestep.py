@@ -140,10 +140,10 @@ def reference_of(scene: PackingScene, out: Path) -> tuple[np.ndarray, np.ndarray
 def test_rule_meets_the_target_on_a_hexagonal_strip(tmp_path: Path) -> None:
     """A periodic hexagonal strip (120 beads, 30 rows), row load 20 kN / 10 us, 300 us: at the
     rule's step for target_error = 1e-3 the largest peak error over the final yielded contacts
-    (~130, up to ~17 rows from the load) is below the target (measured 4.4e-5: the wave crosses
+    (136, up to 17 rows from the load) is below the target (measured 3.8e-5: the wave crosses
     fewer contacts than the chains the rule was fitted on, over which the error accumulates).
-    The check can fail: at 4x the rule's step the error is 1.6e-3 (measured), above the
-    target, and asserted so."""
+    The check can fail: at 4x the rule's step the error is 2.1e-3 (measured; 4.0e-4 at 2x,
+    6.7e-4 at 3x), above the target, and asserted so."""
     scene = PackingScene(lattice="hex", across=4, rows=30, periodic_across=True, load="row",
                          P=20e3, T=10e-6, t_end=300e-6, target_error=TARGET, sample_every=50)
     assert scene.dt is not None
@@ -158,7 +158,8 @@ def test_rule_meets_the_target_on_a_hexagonal_strip(tmp_path: Path) -> None:
 def test_striker_with_target_error_end_to_end(tmp_path: Path) -> None:
     """``granwave packing --load striker --v 10 --target-error 1e-3``: the step is the rule's
     (the striker's two-bead collision at 10 m/s), and the peaks meet the target against a
-    reference at the step / 32 (measured ~6e-5 for this 189-bead packing over 200 us)."""
+    reference at the step / 32 (measured 2.6e-5 for this 189-bead packing over 200 us; 1.1e-3
+    at 5x the step)."""
     out = tmp_path / "cli"
     args = ["--lattice", "hex", "--across", "15", "--rows", "13", "--load", "striker",
             "--v", "10", "--target-error", "1e-3", "--t-end", "200e-6", "--out", str(out)]
