@@ -57,6 +57,7 @@ from granwave.core.streaming import Frame, LargestOverlap
 from granwave.core.timestep import N_REF, Q, contact_time, expected_error, expected_peak_force
 from granwave.packing import PackingScene, run_packing
 from granwave.packing.analysis import contact_map, impact_of, row0
+from granwave.packing.calibrate import bead_radii
 from granwave.packing.prepare import prepare
 from granwave.packing.results import PackingResult
 
@@ -137,15 +138,6 @@ class Reference:
     wall: float
 
 
-def radii_of(result: PackingResult) -> dict[int, float]:
-    """Radius of every bead by atom ID, a striker (the ID after the packing's) included."""
-    ids = result.atoms["id"].astype(int)
-    radius = {int(i): float(r) for i, r in zip(ids, result.atoms["radius"], strict=True)}
-    if result.scene.load == "striker":     # packing.in gives it the largest radius
-        radius[int(ids.max()) + 1] = float(result.atoms["radius"].max())
-    return radius
-
-
 def peaks_of(result: PackingResult, pairs: NDArray[np.int64], rstar: NDArray[np.float64]
              ) -> NDArray[np.float64]:
     """Peak force of each contact of ``pairs`` in ``result``, from its alpha_max (N); NaN for
@@ -202,7 +194,7 @@ def reference(scene: PackingScene, work: Path) -> Reference:
     result = run_packing(run, directory)
     assert result is not None
     law = scene.law()
-    radius = radii_of(result)
+    radius = bead_radii(result)
     pairs = result.contacts.pairs
     rstar = np.array([reduced(radius[int(i)], radius[int(j)]) for i, j in pairs])
     peaks = np.array([peak_force(law, float(r), float(a))
