@@ -188,7 +188,9 @@ class PackingScene(SceneData):
         several contacts at an angle (:meth:`load_share`), and the load given to the rule is the
         chain's pulse (or speed) that puts the same energy into one contact: ``P sqrt(share)``
         with the same ``T`` (the impulse, so the collision's energy, scales by the share) or
-        ``v sqrt(share)``.
+        ``v sqrt(share)``. The rule's cap for slow pulses, ``P``, becomes ``P sqrt(share)``: for
+        a hexagonal bead load 0.77 P, above the static force P / sqrt(3) of its two contacts,
+        so on the safe side.
         """
         pairs = np.array([[self.radius, self.radius]])
         if self.lattice == "random":      # the smallest beads meet the stiffest contacts
