@@ -325,7 +325,8 @@ def test_packing_adaptive(tmp_path: Path) -> None:
     # while the pulse and the first contacts' loading last, at most the first (fixed) step
     window = float(scene.with_(adaptive=True).variables(".")["adapt_window"])
     early = np.asarray(th["Time"]) < window
-    assert np.max(np.asarray(th["Dt"])[early]) <= scene.dt * (1 + 1e-12)
+    # (thermo prints dt to 10 significant digits)
+    assert np.max(np.asarray(th["Dt"])[early]) <= scene.dt * (1 + 1e-9)
 
     def closure(t: dict[str, list[float]]) -> float:
         return float(np.max(np.abs(t["v_balance"])) / t["v_work"][-1])
