@@ -42,7 +42,6 @@ import tempfile
 import time
 import warnings
 from collections import deque
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,11 +53,11 @@ from granwave.chain.reference import peak_force
 from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_frames
 from granwave.core.material import Material, reduced
-from granwave.core.streaming import Frame, LargestOverlap
+from granwave.core.streaming import LargestOverlap
 from granwave.core.timestep import N_REF, Q, contact_time, expected_error, expected_peak_force
 from granwave.packing import PackingScene, run_packing
 from granwave.packing.analysis import contact_map, impact_of, row0
-from granwave.packing.calibrate import bead_radii, calibrated_scene
+from granwave.packing.calibrate import bead_radii, calibrated_scene, frames_until
 from granwave.packing.prepare import prepare
 from granwave.packing.results import PackingResult
 
@@ -177,14 +176,6 @@ def hops_from_load(result: PackingResult) -> dict[int, int]:
     return hops
 
 
-def until(frames: Iterator[Frame], cut: float) -> Iterator[Frame]:
-    """The frames at or before ``cut`` (s)."""
-    for frame in frames:
-        if frame.time > cut:
-            return
-        yield frame
-
-
 def reference(scene: PackingScene, work: Path) -> Reference:
     """Run the reference and pick the contacts the error is measured on."""
     t0 = time.perf_counter()
@@ -205,7 +196,7 @@ def reference(scene: PackingScene, work: Path) -> Reference:
     # already the final one (a yielded contact's record only grows)
     index = ContactIndex(pairs)
     frames = contact_frames(directory / "lammps" / "contacts.dump", index, dt)
-    early = LargestOverlap(len(index)).run(until(frames, FINAL_BEFORE * scene.t_end))
+    early = LargestOverlap(len(index)).run(frames_until(frames, FINAL_BEFORE * scene.t_end))
     am_early = np.asarray(early["alpha_max"])
     final = yielded & (am_early >= result.alpha_max * (1.0 - 1e-12))
     # where they lie

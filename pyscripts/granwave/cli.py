@@ -301,7 +301,7 @@ def _packing(args: argparse.Namespace) -> int:
             target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,
             atoms_every=args.atoms_every, adaptive=args.adaptive)
         if args.calibrate:
-            from granwave.chain.calibrate import PILOT_WARNINGS  # noqa: PLC0415
+            from granwave.core.calibrate import PILOT_WARNINGS  # noqa: PLC0415
             from granwave.packing.calibrate import calibrated_scene  # noqa: PLC0415
 
             scene, calibration = calibrated_scene(scene, args.target_error, progress=print)
@@ -338,8 +338,8 @@ def _packing(args: argparse.Namespace) -> int:
 
 def _chain(args: argparse.Namespace) -> int:
     from granwave.chain import ChainScene, calibrated_scene, run_with_progress
-    from granwave.chain.calibrate import PILOT_WARNINGS
     from granwave.chain.run import WINDOW_CONTACTS
+    from granwave.core.calibrate import PILOT_WARNINGS
     from granwave.core.timestep import DEFAULT_TIMESTEP
 
     load = {"impulse": args.impulse, "P": None} if args.impulse else {"P": args.P or 20e3}

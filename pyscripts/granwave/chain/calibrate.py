@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import tempfile
-import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -12,22 +10,11 @@ import numpy as np
 from granwave.chain.reference import peak_force
 from granwave.chain.run import run_scene
 from granwave.chain.scene import ChainScene
-from granwave.core.calibrate import Calibration, Peaks, calibrate
+from granwave.core import calibrate as core
+from granwave.core.calibrate import FINAL_BEFORE, FRAMES, Calibration, Peaks
 from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_values, read_local
 from granwave.core.material import reduced
-from granwave.core.timestep import suggest_timestep
-
-# a contact's peak is final when its alpha_max at this fraction of t_end is its last one
-FINAL_BEFORE = 0.8
-# what the pilot runs (and a run at the measured step) warn about but is the point: coarse
-# steps, the pulse over few steps (the scene's advice to give target_error instead of dt would
-# be untrue)
-PILOT_WARNINGS = ("the time step dt", "LAMMPS WARNING: Fix halfsine",
-                  "LAMMPS WARNING: Pair gran/ep: the contact .* oscillates with omega dt")
-# per-contact samples over the run (alpha_max is updated at every step: the frames only say
-# when it stopped growing)
-FRAMES = 50
 
 
 def final_peaks(scene: ChainScene, workdir: str | Path) -> Peaks:
@@ -54,6 +41,14 @@ def final_peaks(scene: ChainScene, workdir: str | Path) -> Peaks:
     return Peaks(index.pairs, peaks, yielded & (early == last) & (last > 0))
 
 
+def _pilot(run: ChainScene, directory: Path) -> Peaks:
+    assert run.dt is not None
+    every = max(1, round(run.t_end / run.dt / FRAMES))
+    run = run.with_(sample_every=every, thermo_every=every)
+    run_scene(run, directory, window_contacts=0)
+    return final_peaks(run, directory)
+
+
 def calibrated_scene(scene: ChainScene, target_error: float, workdir: str | Path | None = None,
                      progress: Callable[[str], None] | None = None
                      ) -> tuple[ChainScene, Calibration]:
@@ -64,24 +59,4 @@ def calibrated_scene(scene: ChainScene, target_error: float, workdir: str | Path
     that step as its ``dt`` (no ``target_error``: the step is a measurement, stored as such).
     Needs a law that yields (``pag`` or ``thornton``) and a load above yield.
     """
-    if scene.model == "hertz":
-        raise ValueError("calibration compares the peaks of yielded contacts; a hertz chain "
-                         "has none (use target_error's rule)")
-    if scene.adaptive:
-        raise ValueError("calibration measures a fixed step; give adaptive = False")
-    base = scene.with_(dt=None, target_error=None)
-    rule = suggest_timestep(base.impact_load(), target_error)
-
-    def measure(dt: float) -> Peaks:
-        run = base.with_(dt=dt, sample_every=max(1, round(base.t_end / dt / FRAMES)),
-                         thermo_every=max(1, round(base.t_end / dt / FRAMES)))
-        with tempfile.TemporaryDirectory(dir=workdir) as tmp:
-            run_scene(run, tmp, window_contacts=0)
-            return final_peaks(run, tmp)
-
-    with warnings.catch_warnings():
-        for message in PILOT_WARNINGS:
-            warnings.filterwarnings("ignore", message=message)
-        cal = calibrate(rule, target_error, measure, progress)
-        measured = base.with_(dt=cal.dt)
-    return measured, cal
+    return core.calibrated_scene(scene, target_error, _pilot, "chain", workdir, progress)

@@ -20,11 +20,17 @@ the yielded contacts whose peak is final before 0.8 t_end, as in the time-step s
 from __future__ import annotations
 
 import math
+import tempfile
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
+
+from granwave.core.timestep import suggest_timestep
 
 # aim at this fraction of the target (the estimate scatters by ~2x between neighbouring steps)
 SAFETY = 0.5
@@ -33,6 +39,16 @@ START = 4.0
 # an estimate above this multiple of the target is outside the h^2 range: halve h
 OUT_OF_RANGE = 10.0
 MAX_HALVINGS = 4
+# a contact's peak is final when its alpha_max at this fraction of t_end is its last one
+FINAL_BEFORE = 0.8
+# per-contact samples over a pilot run (alpha_max is updated at every step: the frames only say
+# when it stopped growing)
+FRAMES = 50
+# what the pilot runs (and a run at the measured step) warn about but is the point: coarse
+# steps, the pulse over few steps (the scene's advice to give target_error instead of dt would
+# be untrue)
+PILOT_WARNINGS = ("the time step dt", "LAMMPS WARNING: Fix halfsine",
+                  "LAMMPS WARNING: Pair gran/ep: the contact .* oscillates with omega dt")
 
 
 
@@ -150,3 +166,50 @@ def calibrate(rule_dt: float, target: float, measure: Measure,
         error, compared = richardson(coarse, fine)
     dt = 2.0 * h if error == 0 else min(2.0 * h, h * math.sqrt(SAFETY * target / error))
     return Calibration(dt, rule_dt, error, h, compared, runs)
+
+
+class Scene(Protocol):
+    """What :func:`calibrated_scene` needs of a scene (ChainScene, PackingScene)."""
+
+    model: str
+    adaptive: bool
+    t_end: float
+
+    def with_(self, **changes: Any) -> Any: ...
+
+    def impact_load(self) -> Any: ...
+
+
+S = TypeVar("S", bound=Scene)
+
+
+def calibrated_scene(scene: S, target_error: float, pilot: Callable[[S, Path], Peaks],
+                     kind: str, workdir: str | Path | None = None,
+                     progress: Callable[[str], None] | None = None) -> tuple[S, Calibration]:
+    """``scene`` at the step measured for ``target_error`` by :func:`calibrate`, and the
+    calibration.
+
+    ``pilot(run, directory)`` runs ``run`` (the scene at a pilot step, no ``target_error``)
+    writing into ``directory`` and returns its :class:`Peaks`; ``kind`` names the scene in
+    messages ("chain", "packing"). The scene returned has the
+    measured step as its ``dt`` (no ``target_error``: the step is a measurement, stored as
+    such).
+    """
+    if scene.model == "hertz":
+        raise ValueError(f"calibration compares the peaks of yielded contacts; a hertz {kind} "
+                         "has none (use target_error's rule)")
+    if scene.adaptive:
+        raise ValueError("calibration measures a fixed step; give adaptive = False")
+    base = scene.with_(dt=None, target_error=None)
+    rule = suggest_timestep(base.impact_load(), target_error)
+
+    def measure(dt: float) -> Peaks:
+        with tempfile.TemporaryDirectory(dir=workdir) as tmp:
+            return pilot(base.with_(dt=dt), Path(tmp))
+
+    with warnings.catch_warnings():
+        for message in PILOT_WARNINGS:
+            warnings.filterwarnings("ignore", message=message)
+        cal = calibrate(rule, target_error, measure, progress)
+        measured = base.with_(dt=cal.dt)
+    return measured, cal

@@ -2,21 +2,18 @@
 
 from __future__ import annotations
 
-import tempfile
-import warnings
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 
-from granwave.chain.calibrate import FINAL_BEFORE, FRAMES, PILOT_WARNINGS
 from granwave.chain.reference import peak_force
-from granwave.core.calibrate import Calibration, Peaks, calibrate
+from granwave.core import calibrate as core
+from granwave.core.calibrate import FINAL_BEFORE, FRAMES, Calibration, Peaks
 from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_frames
 from granwave.core.material import reduced
 from granwave.core.streaming import Frame, LargestOverlap
-from granwave.core.timestep import suggest_timestep
 from granwave.packing.results import PackingResult
 from granwave.packing.run import run_packing
 from granwave.packing.scene import PackingScene
@@ -32,7 +29,8 @@ def bead_radii(result: PackingResult) -> dict[int, float]:
     return radius
 
 
-def _until(frames: Iterator[Frame], cut: float) -> Iterator[Frame]:
+def frames_until(frames: Iterator[Frame], cut: float) -> Iterator[Frame]:
+    """The frames at or before ``cut`` (s)."""
     for frame in frames:
         if frame.time > cut:
             return
@@ -53,8 +51,17 @@ def final_peaks(result: PackingResult, workdir: str | Path, dt: float) -> Peaks:
     yielded = np.array([a > law.alpha_y(float(r)) for r, a in zip(rstar, last, strict=True)])
     frames = contact_frames(Path(workdir) / "lammps" / "contacts.dump", ContactIndex(pairs), dt)
     cut = FINAL_BEFORE * result.scene.t_end
-    early = np.asarray(LargestOverlap(len(pairs)).run(_until(frames, cut))["alpha_max"])
+    early = np.asarray(LargestOverlap(len(pairs)).run(frames_until(frames, cut))["alpha_max"])
     return Peaks(pairs, force, yielded & (early >= last * (1.0 - 1e-12)) & (last > 0))
+
+
+def _pilot(run: PackingScene, directory: Path) -> Peaks:
+    assert run.dt is not None
+    every = max(1, round(run.t_end / run.dt) // FRAMES)
+    result = run_packing(run.with_(sample_every=every, thermo_every=every, atoms_every=0),
+                         directory)
+    assert result is not None           # serial: rank 0's result
+    return final_peaks(result, directory, run.dt)
 
 
 def calibrated_scene(scene: PackingScene, target_error: float,
@@ -66,26 +73,4 @@ def calibrated_scene(scene: PackingScene, target_error: float,
     As :func:`granwave.chain.calibrated_scene`: pilot runs at 8x and 4x the rule's step,
     compared on the final peaks of the yielded contacts (matched by atom IDs); serial.
     """
-    if scene.model == "hertz":
-        raise ValueError("calibration compares the peaks of yielded contacts; a hertz packing "
-                         "has none (use target_error's rule)")
-    if scene.adaptive:
-        raise ValueError("calibration measures a fixed step; give adaptive = False")
-    base = scene.with_(dt=None, target_error=None)
-    rule = suggest_timestep(base.impact_load(), target_error)
-
-    def measure(dt: float) -> Peaks:
-        steps = max(1, round(base.t_end / dt))
-        run = base.with_(dt=dt, sample_every=max(1, steps // FRAMES),
-                         thermo_every=max(1, steps // FRAMES), atoms_every=0)
-        with tempfile.TemporaryDirectory(dir=workdir) as tmp:
-            result = run_packing(run, tmp)
-            assert result is not None           # serial: rank 0's result
-            return final_peaks(result, tmp, dt)
-
-    with warnings.catch_warnings():
-        for message in PILOT_WARNINGS:
-            warnings.filterwarnings("ignore", message=message)
-        cal = calibrate(rule, target_error, measure, progress)
-        measured = base.with_(dt=cal.dt)
-    return measured, cal
+    return core.calibrated_scene(scene, target_error, _pilot, "packing", workdir, progress)
