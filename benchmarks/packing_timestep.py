@@ -11,8 +11,9 @@ through :func:`granwave.packing.run_packing` and measures:
   contacts measured);
 - the error at a step: the largest |relative peak-force error| against the reference over the
   contacts that yielded (reference peak above 1.01 F_y) and whose peak is final (their
-  ``alpha_max`` no longer grows after :data:`FINAL_BEFORE` t_end in the reference), each peak
-  read from ``alpha_max`` (updated by the pair style at every step) through the law
+  ``alpha_max`` no longer grows after 0.8 t_end in the reference,
+  ``granwave.core.calibrate.final_alpha_max``), each peak read from ``alpha_max`` (updated
+  by the pair style at every step) through the law
   (:func:`granwave.chain.reference.peak_force`), contacts matched between runs by their pair of
   atom IDs (a final contact missing from a run counts as an infinite error);
 - the rule's step at target_error = 1e-3 (``PackingScene(target_error=1e-3)``), its error, and
@@ -50,20 +51,18 @@ import step_search
 from numpy.typing import NDArray
 
 from granwave.chain.reference import peak_force
+from granwave.core.calibrate import final_alpha_max
 from granwave.core.contacts import ContactIndex
-from granwave.core.dumps import contact_frames
 from granwave.core.material import Material, reduced
-from granwave.core.streaming import LargestOverlap
 from granwave.core.timestep import N_REF, Q, contact_time, expected_error, expected_peak_force
 from granwave.packing import PackingScene, run_packing
 from granwave.packing.analysis import contact_map, impact_of, row0
-from granwave.packing.calibrate import bead_radii, calibrated_scene, frames_until
+from granwave.packing.calibrate import bead_radii, calibrated_scene
 from granwave.packing.prepare import prepare
 from granwave.packing.results import PackingResult
 
 TARGET = 1e-3
 REF_DIVISOR = 32            # the reference step: the rule's / 32; its check: the rule's / 16
-FINAL_BEFORE = 0.8          # a peak is final if alpha_max no longer grows after 0.8 t_end
 YIELDED = 1.01              # a contact yielded if its reference peak exceeds 1.01 F_y
 FRAMES = 100                # per-contact samples per run (alpha_max is exact at any sampling)
 REF_FRAMES = 500            # the reference's: ~t_c / 4 apart, to tell a leading pulse's peak
@@ -192,13 +191,12 @@ def reference(scene: PackingScene, work: Path) -> Reference:
     peaks = np.array([peak_force(law, float(r), float(a))
                       for r, a in zip(rstar, result.alpha_max, strict=True)])
     yielded = peaks > YIELDED * np.array([law.force_y(float(r)) for r in rstar])
-    # final: alpha_max at FINAL_BEFORE t_end (from the dump, read by granwave's own reader) is
-    # already the final one (a yielded contact's record only grows)
+    # final: alpha_max at FINAL_BEFORE t_end (from the dump) is already the final one (a
+    # yielded contact's record only grows); the calibration's own test
     index = ContactIndex(pairs)
-    frames = contact_frames(directory / "lammps" / "contacts.dump", index, dt)
-    early = LargestOverlap(len(index)).run(frames_until(frames, FINAL_BEFORE * scene.t_end))
-    am_early = np.asarray(early["alpha_max"])
-    final = yielded & (am_early >= result.alpha_max * (1.0 - 1e-12))
+    _, settled = final_alpha_max(directory / "lammps" / "contacts.dump", index, dt,
+                                 scene.t_end)
+    final = yielded & settled
     # where they lie
     cmap = contact_map(result)
     distance = dict(zip(zip(cmap.id1.tolist(), cmap.id2.tolist(), strict=True),

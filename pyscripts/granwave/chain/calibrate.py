@@ -6,39 +6,38 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from granwave.chain.reference import peak_force
 from granwave.chain.run import run_scene
 from granwave.chain.scene import ChainScene
 from granwave.core import calibrate as core
-from granwave.core.calibrate import FINAL_BEFORE, FRAMES, Calibration, Peaks
+from granwave.core.calibrate import FRAMES, Calibration, Peaks, final_alpha_max
 from granwave.core.contacts import ContactIndex
-from granwave.core.dumps import contact_values, read_local
+from granwave.core.law import ContactLaw
 from granwave.core.material import reduced
 
 
+def yielded_peaks(law: ContactLaw, pairs: NDArray[np.int64], rstar: NDArray[np.float64],
+                  alpha_max: NDArray[np.float64], settled: NDArray[np.bool_]) -> Peaks:
+    """Peak force of each contact from its alpha_max through the law, final where it yielded
+    (alpha_max is the running maximum only once a contact yields) and its alpha_max was
+    ``settled`` by 0.8 t_end (:func:`granwave.core.calibrate.final_alpha_max`)."""
+    force = np.array([peak_force(law, float(r), float(a)) for r, a in zip(rstar, alpha_max,
+                                                                         strict=True)])
+    yielded = np.array([a > law.alpha_y(float(r)) for r, a in zip(rstar, alpha_max,
+                                                                   strict=True)])
+    return Peaks(pairs, force, yielded & settled)
+
+
 def final_peaks(scene: ChainScene, workdir: str | Path) -> Peaks:
-    """Peak force of every contact of a run in ``workdir`` (from alpha_max through the law),
-    and which are final: yielded (alpha_max is the running maximum only once a contact
-    yields), and with alpha_max already at its last value by 0.8 t_end."""
+    """The :class:`Peaks` of a chain run written into ``workdir``."""
     assert scene.dt is not None
-    n = scene.n_beads - 1
     index = ContactIndex.chain(scene.n_beads)
-    last, early = np.zeros(n), np.zeros(n)
-    for frame in read_local(Path(workdir) / "contacts.dump"):
-        if frame.data.size == 0:
-            continue
-        k, am = contact_values(frame, index, "alpha_max")
-        np.maximum.at(last, k, am)
-        if frame.step * scene.dt <= FINAL_BEFORE * scene.t_end:
-            np.maximum.at(early, k, am)
-    law = scene.law()
+    last, settled = final_alpha_max(Path(workdir) / "contacts.dump", index, scene.dt,
+                                    scene.t_end)
     r = np.asarray(scene.radii(), dtype=float)
-    rstar = reduced(r[:-1], r[1:])
-    peaks = np.array([peak_force(law, float(rs), float(a)) for rs, a in zip(rstar, last,
-                                                                           strict=True)])
-    yielded = np.array([a > law.alpha_y(float(rs)) for rs, a in zip(rstar, last, strict=True)])
-    return Peaks(index.pairs, peaks, yielded & (early == last) & (last > 0))
+    return yielded_peaks(scene.law(), index.pairs, reduced(r[:-1], r[1:]), last, settled)
 
 
 def _pilot(run: ChainScene, directory: Path) -> Peaks:

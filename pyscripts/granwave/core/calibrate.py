@@ -30,6 +30,8 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from granwave.core.contacts import ContactIndex
+from granwave.core.dumps import contact_frames
 from granwave.core.timestep import suggest_timestep
 
 # aim at this fraction of the target (the estimate scatters by ~2x between neighbouring steps)
@@ -166,6 +168,20 @@ def calibrate(rule_dt: float, target: float, measure: Measure,
         error, compared = richardson(coarse, fine)
     dt = 2.0 * h if error == 0 else min(2.0 * h, h * math.sqrt(SAFETY * target / error))
     return Calibration(dt, rule_dt, error, h, compared, runs)
+
+
+def final_alpha_max(dump: str | Path, index: ContactIndex, dt: float, t_end: float
+                    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """The largest alpha_max of each contact of ``index`` over a per-contact dump, and whether
+    it had already reached it by ``FINAL_BEFORE * t_end`` (one pass over the dump)."""
+    last, early = np.zeros(len(index)), np.zeros(len(index))
+    cut = FINAL_BEFORE * t_end
+    for frame in contact_frames(dump, index, dt):
+        assert frame.alpha_max is not None
+        np.fmax(last, frame.alpha_max, out=last)
+        if frame.time <= cut:
+            np.fmax(early, frame.alpha_max, out=early)
+    return last, (early >= last) & (last > 0)
 
 
 class Scene(Protocol):

@@ -2,18 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from granwave.chain.reference import peak_force
+from granwave.chain.calibrate import yielded_peaks
 from granwave.core import calibrate as core
-from granwave.core.calibrate import FINAL_BEFORE, FRAMES, Calibration, Peaks
+from granwave.core.calibrate import FRAMES, Calibration, Peaks, final_alpha_max
 from granwave.core.contacts import ContactIndex
-from granwave.core.dumps import contact_frames
 from granwave.core.material import reduced
-from granwave.core.streaming import Frame, LargestOverlap
 from granwave.packing.results import PackingResult
 from granwave.packing.run import run_packing
 from granwave.packing.scene import PackingScene
@@ -29,30 +27,15 @@ def bead_radii(result: PackingResult) -> dict[int, float]:
     return radius
 
 
-def frames_until(frames: Iterator[Frame], cut: float) -> Iterator[Frame]:
-    """The frames at or before ``cut`` (s)."""
-    for frame in frames:
-        if frame.time > cut:
-            return
-        yield frame
-
-
 def final_peaks(result: PackingResult, workdir: str | Path, dt: float) -> Peaks:
-    """Peak force of every contact of a run written into ``workdir`` (from alpha_max through
-    the law) and which are final: yielded, with alpha_max already at its last value by 0.8
-    t_end (read from the per-contact dump)."""
-    law = result.scene.law()
+    """The :class:`Peaks` of a packing run written into ``workdir`` (contacts matched by atom
+    IDs; a striker's radius included)."""
     radius = bead_radii(result)
     pairs = result.contacts.pairs
     rstar = np.array([reduced(radius[int(i)], radius[int(j)]) for i, j in pairs])
-    last = np.asarray(result.alpha_max, dtype=float)
-    force = np.array([peak_force(law, float(r), float(a)) for r, a in zip(rstar, last,
-                                                                         strict=True)])
-    yielded = np.array([a > law.alpha_y(float(r)) for r, a in zip(rstar, last, strict=True)])
-    frames = contact_frames(Path(workdir) / "lammps" / "contacts.dump", ContactIndex(pairs), dt)
-    cut = FINAL_BEFORE * result.scene.t_end
-    early = np.asarray(LargestOverlap(len(pairs)).run(frames_until(frames, cut))["alpha_max"])
-    return Peaks(pairs, force, yielded & (early >= last * (1.0 - 1e-12)) & (last > 0))
+    last, settled = final_alpha_max(Path(workdir) / "lammps" / "contacts.dump",
+                                    ContactIndex(pairs), dt, result.scene.t_end)
+    return yielded_peaks(result.scene.law(), pairs, rstar, last, settled)
 
 
 def _pilot(run: PackingScene, directory: Path) -> Peaks:
