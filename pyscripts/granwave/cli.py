@@ -19,7 +19,7 @@ import json
 import sys
 import time
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -301,15 +301,9 @@ def _packing(args: argparse.Namespace) -> int:
             target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,
             atoms_every=args.atoms_every, adaptive=args.adaptive)
         if args.calibrate:
-            from granwave.core.calibrate import PILOT_WARNINGS  # noqa: PLC0415
             from granwave.packing.calibrate import calibrated_scene  # noqa: PLC0415
 
-            scene, calibration = calibrated_scene(scene, args.target_error, progress=print)
-            print(f"granwave packing: calibrated dt = {calibration.dt:.4g} s for target_error "
-                  f"{args.target_error:g} (the rule's bound: {calibration.rule_dt:.4g} s; "
-                  f"expected error {calibration.expected_error:.2g})")
-            for message in PILOT_WARNINGS:      # true of a measured step, and not useful
-                warnings.filterwarnings("ignore", message=message)
+            scene = _calibrated("packing", calibrated_scene, scene, args.target_error)
         scene = scene.with_(thermo_every=max(1, scene.steps // 200))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
@@ -336,10 +330,24 @@ def _packing(args: argparse.Namespace) -> int:
     return 0
 
 
+def _calibrated(command: str, calibrated_scene: Callable[..., tuple[Any, Any]], scene: Any,
+                target_error: float) -> Any:
+    """``scene`` at the step its pilot runs measure for ``target_error``, said on stdout; the
+    warnings of a coarse step, true of a measured step and not useful, are silenced."""
+    from granwave.core.calibrate import PILOT_WARNINGS  # noqa: PLC0415
+
+    scene, calibration = calibrated_scene(scene, target_error, progress=print)
+    print(f"granwave {command}: calibrated dt = {calibration.dt:.4g} s for target_error "
+          f"{target_error:g} (the rule's bound: {calibration.rule_dt:.4g} s; "
+          f"expected error {calibration.expected_error:.2g})")
+    for message in PILOT_WARNINGS:
+        warnings.filterwarnings("ignore", message=message)
+    return scene
+
+
 def _chain(args: argparse.Namespace) -> int:
     from granwave.chain import ChainScene, calibrated_scene, run_with_progress
     from granwave.chain.run import WINDOW_CONTACTS
-    from granwave.core.calibrate import PILOT_WARNINGS
     from granwave.core.timestep import DEFAULT_TIMESTEP
 
     load = {"impulse": args.impulse, "P": None} if args.impulse else {"P": args.P or 20e3}
@@ -355,12 +363,7 @@ def _chain(args: argparse.Namespace) -> int:
                            t_end=args.t_end, sample_every=args.sample_every, T=args.T,
                            adaptive=args.adaptive, **load)
         if args.calibrate:
-            scene, calibration = calibrated_scene(scene, args.target_error, progress=print)
-            for message in PILOT_WARNINGS:      # true of a measured step, and not useful
-                warnings.filterwarnings("ignore", message=message)
-            print(f"granwave chain: calibrated dt = {calibration.dt:.4g} s for target_error "
-                  f"{args.target_error:g} (the rule's bound: {calibration.rule_dt:.4g} s; "
-                  f"expected error {calibration.expected_error:.2g})")
+            scene = _calibrated("chain", calibrated_scene, scene, args.target_error)
         assert scene.dt is not None
         scene = scene.with_(thermo_every=max(1, round(args.t_end / scene.dt / 200)))
     except ValueError as exc:
