@@ -233,6 +233,25 @@ def _add_sensor_option(p: argparse.ArgumentParser, what: str) -> None:
                    help=f"sensor beads (atom IDs): OUT/sensors.csv, {what} at every sample")
 
 
+def _wall(text: str) -> Any:
+    from granwave.core.wall import parse_wall  # noqa: PLC0415
+
+    try:
+        return parse_wall(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _add_wall_option(p: argparse.ArgumentParser, where: str) -> None:
+    """``--wall none|rigid|NAME`` (fixed interface of issue 13): OUT/wall.csv and the wall's
+    entries of summary.json."""
+    p.add_argument("--wall", metavar="none|rigid|NAME", type=_wall, default=None,
+                   help=f"a flat wall {where}, rigid or of a material (granwave materials "
+                        "lists the names): OUT/wall.csv (its force at every sample) and "
+                        "wall_peak_force_N, wall_impulse_Ns, wall_dissipated_J in summary.json "
+                        "(docs/fix_wall_gran_ep.md)")
+
+
 def _add_law_options(p: argparse.ArgumentParser) -> None:
     from granwave.core.law import MODELS, PAG_FORMS  # the names' one list, in contact_law.h
 
@@ -330,6 +349,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="contacts (1-based) of the force-history figure")
     _add_sensor_option(p, "the mean of each bead's two contact forces (beads 2..N; "
                           "column bead_ID, N)")
+    _add_wall_option(p, "across x just touching bead N")
     _add_checkpoint_options(p)
     _add_material_options(p)
 
@@ -461,6 +481,7 @@ def _add_packing_parser(sub: Any) -> None:
                         "snapshots and GIF drawn from them; 0: none")
     p.add_argument("--out", metavar="DIR", type=Path, required=True, help="output directory")
     _add_sensor_option(p, "the net force m a on each bead (columns fx_ID,fy_ID, N)")
+    _add_wall_option(p, "along x just touching the top row")
     _add_checkpoint_options(p)
     _add_material_options(p)
 
@@ -524,7 +545,7 @@ def _packing(args: argparse.Namespace) -> int:
             model=args.model, pag_form=args.pag_form, dt=args.dt,
             target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,
             atoms_every=args.atoms_every, adaptive=args.adaptive,
-            radius=args.radius, material=_bead_material(args), **striker)
+            radius=args.radius, material=_bead_material(args), wall=args.wall, **striker)
         from granwave.packing.sensors import check_packing_sensors  # noqa: PLC0415
 
         check_packing_sensors(args.sensors or [], scene.grains)
@@ -551,7 +572,7 @@ def _packing(args: argparse.Namespace) -> int:
           f"{s['work']:.4g} J, dissipated {s['dissipated']:.4g} J, energy closure "
           f"{s['energy_closure']:.2e}")
     print(f"  wrote {args.out}/packing.data, atoms.csv, contacts.csv, summary.json"
-          + (", sensors.csv" if args.sensors else ""))
+          + (", sensors.csv" if args.sensors else "") + (", wall.csv" if result.wall else ""))
     from granwave.figures.packing import write_figures  # noqa: PLC0415
 
     dump = args.out / "lammps" / "atoms.dump" if scene.atoms_every > 0 else None
@@ -593,7 +614,7 @@ def _chain(args: argparse.Namespace) -> int:
                            dt=args.dt, target_error=None if args.calibrate else args.target_error,
                            t_end=args.t_end, sample_every=args.sample_every, T=args.T,
                            adaptive=args.adaptive, radius=args.radius,
-                           material=_bead_material(args), **load)
+                           material=_bead_material(args), wall=args.wall, **load)
         if args.calibrate:
             scene = _calibrated("chain", calibrated_scene, scene, args.target_error)
         assert scene.dt is not None
@@ -622,9 +643,13 @@ def _chain(args: argparse.Namespace) -> int:
     }
     if scene.striker:
         summary["striker_rebound_velocity_m_s"] = result.striker_rebound_velocity()
+    if result.wall is not None:
+        summary.update(result.wall.summary())
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
     write_tables(result, args.out)    # atoms.csv, contacts.csv: the packing's columns
+    if result.wall is not None:
+        result.wall.write_csv(args.out / "wall.csv")
     if sensors:
         write_sensors(args.out / "sensors.csv", result.times, sensor_columns(sensors),
                       sensor_forces(result, sensors))
@@ -633,7 +658,7 @@ def _chain(args: argparse.Namespace) -> int:
           f"reached {summary['contacts_reached']} contacts; work {summary['work_J']:.4g} J, "
           f"dissipated {summary['total_dissipated_J']:.4g} J")
     print(f"  wrote {args.out}/summary.json, atoms.csv, contacts.csv"
-          + (", sensors.csv" if sensors else ""))
+          + (", sensors.csv" if sensors else "") + (", wall.csv" if result.wall else ""))
     if args.figures:
         from granwave.figures import chain as figures
 

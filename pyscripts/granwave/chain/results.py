@@ -11,6 +11,7 @@ from granwave.chain.scene import ChainScene
 from granwave.core.contacts import ContactIndex, ContactResults
 from granwave.core.logs import energy_closure, striker_velocity
 from granwave.core.streaming import Analysed, analyse_contacts, frames_from_history
+from granwave.core.wall import WallRecord
 
 
 @dataclass
@@ -46,6 +47,8 @@ class ChainResult:
         Largest overlap of each contact (m; as the pair style reports it), read from the
         run's dump as the packing reads it; needed only for ``contacts.csv``
         (:func:`granwave.chain.tables.write_tables`).
+    wall : WallRecord, optional
+        What the wall measured (a scene with a wall).
     """
 
     scene: ChainScene
@@ -57,6 +60,7 @@ class ChainResult:
     lammps_version: int
     contacts: ContactResults = None  # type: ignore[assignment]
     alpha_max: NDArray[np.float64] | None = None
+    wall: WallRecord | None = None
 
     def __post_init__(self) -> None:
         if self.contacts is None:
@@ -83,11 +87,12 @@ class ChainResult:
     @classmethod
     def from_analysis(cls, scene: ChainScene, analysed: Analysed, contact_x: NDArray[np.float64],
                       thermo: dict[str, list[float]], lammps_version: int,
-                      alpha_max: NDArray[np.float64] | None = None) -> ChainResult:
+                      alpha_max: NDArray[np.float64] | None = None,
+                      wall: WallRecord | None = None) -> ChainResult:
         """A result from the streaming analysis of a run's dump."""
         c = analysed.contacts
         return cls(scene, analysed.times, analysed.window, c.dissipated, contact_x, thermo,
-                   lammps_version, c, alpha_max)
+                   lammps_version, c, alpha_max, wall)
 
     def peak_forces(self) -> NDArray[np.float64]:
         """Largest force sampled at each contact (N)."""

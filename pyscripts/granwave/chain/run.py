@@ -23,6 +23,7 @@ from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
 from granwave.core.streaming import analyse_contacts
+from granwave.core.wall import WallRecord
 
 # contacts whose whole force history a result keeps (for figures), by default
 WINDOW_CONTACTS = 200
@@ -99,5 +100,6 @@ def _collect(scene: ChainScene, work: Path, version: int, window_contacts: int |
     analysed = analyse_contacts(lambda: contact_frames(dump, index, scene.dt), index.pairs,
                                 window_contacts=window_contacts, overlaps=True)
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
+    wall = None if scene.wall is None else WallRecord.from_run(work, thermo)
     return ChainResult.from_analysis(scene, analysed, contact_positions(scene.radii()), thermo,
-                                     version, analysed.alpha_max)
+                                     version, analysed.alpha_max, wall)

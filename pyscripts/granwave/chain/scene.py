@@ -16,6 +16,7 @@ from granwave.core.law import MIN_PULSE_STEPS, check_names
 from granwave.core.material import DEFAULT_RADIUS, Material
 from granwave.core.scene import SceneData
 from granwave.core.timestep import ImpactLoad, contacts_reached, resolve_timestep
+from granwave.core.wall import Wall, wall_variables
 
 PROFILES = ("uniform", "alternating", "tapered")
 # what hits bead 1: the half-sine pulse, or a striker bead (atom N+1)
@@ -83,6 +84,9 @@ class ChainScene(SceneData):
     striker_material : Material, optional
         Striker material; default: ``material``. Another material is a second atom type, whose
         contact with bead 1 gran/ep mixes (E* from both, the smaller sigma_y).
+    wall : None, "rigid" or Material
+        A flat wall across x just touching bead N (``fix wall/gran_ep``,
+        docs/fix_wall_gran_ep.md), rigid or of a material; None: the chain's end is free.
     """
 
     n_beads: int = 100
@@ -106,9 +110,11 @@ class ChainScene(SceneData):
     v: float | None = None
     striker_radius: float | None = None
     striker_material: Material | None = None
+    wall: Wall = None
 
     def __post_init__(self) -> None:
         self._check_load()
+        self._check_wall()
         if not isinstance(self.n_beads, int) or self.n_beads < 2:
             raise ValueError(f"n_beads must be an integer >= 2, got {self.n_beads!r}")
         if not self.radius > 0:
@@ -255,6 +261,7 @@ class ChainScene(SceneData):
             values.update({"load": "striker", "v": self.v, "Rs": self.striker_r,
                            "rho_s": s.rho, "E_s": s.E, "nu_s": s.nu, "sigma_y_s": s.sigma_y})
         settings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+        settings.update(wall_variables(self.wall))
         if self.adaptive:
             settings.update(self.adaptive_settings().variables())
         return settings

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from granwave.core.wall import SAMPLES
+
 MANIFEST = "checkpoint.json"
 # layout of the manifest (a resume refuses another)
 FORMAT = 1
@@ -75,8 +77,9 @@ def identity(variables: dict[str, str], work: Path) -> dict[str, str]:
 
 
 def _tracked(work: Path) -> list[Path]:
-    """The files a run appends to: its log and its dumps."""
-    return sorted([*work.glob("*.dump"), work / "log.lammps"])
+    """The files a run appends to: its log, its dumps and a wall's samples (if any)."""
+    walls = [work / SAMPLES] if (work / SAMPLES).exists() else []
+    return sorted([*work.glob("*.dump"), work / "log.lammps", *walls])
 
 
 def write(lmp: Any, work: Path, variables: dict[str, str], every: float, rank: int = 0,

@@ -8,6 +8,7 @@ from typing import Any, TypeVar
 
 from granwave.core.law import ContactLaw
 from granwave.core.material import Material
+from granwave.core.wall import Wall, check_wall, wall_from_data
 
 S = TypeVar("S", bound="SceneData")
 
@@ -22,10 +23,11 @@ def thermo_every(steps: int, lines: int = THERMO_LINES) -> int:
 
 class SceneData:
     """Mixin for a frozen scene dataclass with ``material``, ``model``, ``pag_form``,
-    ``striker_radius`` and ``striker_material`` fields.
+    ``striker_radius``, ``striker_material`` and ``wall`` fields.
 
-    Its ``__post_init__`` validates (with :meth:`_check_striker_body` for a striker); the other
-    methods derive the law and the striker's material and move between the scene and plain data.
+    Its ``__post_init__`` validates (with :meth:`_check_striker_body` for a striker and
+    :func:`granwave.core.wall.check_wall`); the other methods derive the law and the striker's
+    material and move between the scene and plain data.
     """
 
     material: Material
@@ -33,6 +35,7 @@ class SceneData:
     pag_form: str
     striker_radius: float | None
     striker_material: Material | None
+    wall: Wall
 
     def _check_striker_body(self) -> None:
         """A striker's own radius and material, where given: a radius > 0 (m), a Material."""
@@ -43,6 +46,10 @@ class SceneData:
                                                                 Material):
             raise ValueError(f"striker_material must be a Material, got "
                              f"{self.striker_material!r}")
+
+    def _check_wall(self) -> None:
+        """The wall: None, ``"rigid"`` or a Material (:func:`granwave.core.wall.check_wall`)."""
+        check_wall(self.wall)
 
     @property
     def striker_mat(self) -> Material:
@@ -56,12 +63,14 @@ class SceneData:
     def to_dict(self) -> dict[str, Any]:
         """All parameters, as plain data (for storing with results).
 
-        ``adaptive`` (the adaptive step) is left out when False, its default, so that what a
-        fixed-step scene stores is what it stored before the option existed.
+        ``adaptive`` (the adaptive step) is left out when False and ``wall`` when None, their
+        defaults, so that what such a scene stores is what it stored before the options existed.
         """
         data = asdict(self)  # type: ignore[call-overload]
         if data.get("adaptive") is False:
             del data["adaptive"]
+        if data.get("wall", "") is None:
+            del data["wall"]
         return data
 
     @classmethod
@@ -71,6 +80,8 @@ class SceneData:
         data["material"] = Material(**data.get("material", {}))
         if isinstance(data.get("striker_material"), dict):
             data["striker_material"] = Material(**data["striker_material"])
+        if "wall" in data:
+            data["wall"] = wall_from_data(data["wall"])
         return cls(**data)
 
     def with_thermo_lines(self: S, lines: int = THERMO_LINES) -> S:

@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 from granwave.core.contacts import ContactResults
 from granwave.core.logs import energy_closure, striker_velocity
 from granwave.core.tables import CONTACT_CSV, write_atoms, write_contacts
+from granwave.core.wall import WallRecord
 from granwave.packing.scene import PackingScene
 
 FloatArray = NDArray[np.float64]
@@ -85,6 +86,8 @@ class PackingResult:
         Wall time of the LAMMPS run (s).
     loaded : Loaded
         What LAMMPS loaded, and row 0.
+    wall : WallRecord, optional
+        What the wall measured (a scene with a wall).
     """
 
     scene: PackingScene
@@ -97,6 +100,7 @@ class PackingResult:
     ranks: int
     wall_time: float
     loaded: Loaded
+    wall: WallRecord | None = None
 
     def carried_force(self) -> NDArray[np.bool_]:
         """Contacts whose force was ever above zero."""
@@ -130,6 +134,7 @@ class PackingResult:
             **({"striker_rebound_velocity_m_s": self.striker_rebound_velocity()}
                if self.scene.load == "striker" else {}),
             "loaded": self.loaded.summary(),
+            **(self.wall.summary() if self.wall is not None else {}),
             "wall_time": self.wall_time,
             "ranks": self.ranks,
             "versions": {"granwave": granwave.__version__, "lammps": self.lammps_version},
@@ -137,11 +142,13 @@ class PackingResult:
         }
 
     def write(self, directory: str | Path) -> list[Path]:
-        """Write ``atoms.csv``, ``contacts.csv`` and ``summary.json`` into ``directory``."""
+        """Write ``atoms.csv``, ``contacts.csv``, ``summary.json`` and, with a wall,
+        ``wall.csv`` into ``directory``."""
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         atoms = write_atoms(out / "atoms.csv", self.atoms)
         contacts = write_contacts(out / "contacts.csv", self.contacts, self.alpha_max)
         summary = out / "summary.json"
         summary.write_text(json.dumps(self.summary(), indent=1))
-        return [atoms, contacts, summary]
+        walls = [] if self.wall is None else [self.wall.write_csv(out / "wall.csv")]
+        return [atoms, contacts, summary, *walls]

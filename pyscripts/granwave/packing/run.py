@@ -25,6 +25,7 @@ from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
 from granwave.core.sensors import write_sensors
 from granwave.core.streaming import analyse_contacts
+from granwave.core.wall import WallRecord
 from granwave.packing.prepare import Preparation, prepare
 from granwave.packing.results import Loaded, PackingResult
 from granwave.packing.scene import PackingScene
@@ -145,5 +146,6 @@ def collect(scene: PackingScene, work: Path, version: int, ranks: int = 1,
     loaded = Loaded.from_columns(*(load0.column(name)
                                    for name in ("id", "x", "y", "v_isloaded", "v_isrow0")))
     assert analysed.alpha_max is not None
+    wall = None if scene.wall is None else WallRecord.from_run(work, thermo)
     return PackingResult(scene, atoms, analysed.contacts, analysed.alpha_max,
-                         analysed.times, thermo, version, ranks, wall_time, loaded)
+                         analysed.times, thermo, version, ranks, wall_time, loaded, wall)

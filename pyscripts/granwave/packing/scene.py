@@ -13,6 +13,7 @@ from granwave.core.law import check_names
 from granwave.core.material import DEFAULT_RADIUS, Material
 from granwave.core.scene import SceneData
 from granwave.core.timestep import ImpactLoad, resolve_timestep
+from granwave.core.wall import Wall, wall_variables
 from granwave.packing.stored import check_packing_file, load_variables, read_packing
 
 LATTICES = ("hex", "square", "random")
@@ -95,6 +96,9 @@ class PackingScene(SceneData):
         Adapt the time step during the run (``fix dt/gran_ep``, docs/fix_dt_gran_ep.md), as
         :class:`granwave.chain.ChainScene` does: ``dt`` is the first step, the run lasts until
         ``t_end``, :attr:`steps` is the estimate ``t_end / dt``; needs ``atoms_every = 0``.
+    wall : None, "rigid" or Material
+        A flat wall along x just touching the top row (``fix wall/gran_ep``,
+        docs/fix_wall_gran_ep.md), rigid or of a material; None: the top is free.
     """
 
     lattice: str | None = None
@@ -122,6 +126,7 @@ class PackingScene(SceneData):
     adaptive: bool = False
     striker_radius: float | None = None
     striker_material: Material | None = None
+    wall: Wall = None
 
     def __post_init__(self) -> None:
         if self.lattice is not None and self.lattice not in LATTICES:
@@ -176,6 +181,7 @@ class PackingScene(SceneData):
             raise ValueError(f"a row load pushes along +y (direction 90), got direction "
                              f"{self.direction}; give one bead (load 'bead') another direction")
         check_names(self.model, self.pag_form)
+        self._check_wall()
         object.__setattr__(self, "dt", resolve_timestep(self.dt, self.target_error,
                                                         self.impact_load, self.t_end))
         if not isinstance(self.adaptive, bool):
@@ -370,7 +376,8 @@ class PackingScene(SceneData):
         """
         m = self.material
         data = packing or self.packing
-        loading = (load_variables(read_packing(data), self.load, self.striker_radius)
+        loading = (load_variables(read_packing(data), self.load, self.striker_radius,
+                                  wall=self.wall is not None)
                    if data else {})
         values: dict[str, Any] = {
             "lattice": "data" if data else self.lattice, "nx": self.across, "ny": self.rows,
@@ -389,6 +396,7 @@ class PackingScene(SceneData):
             s = self.striker_material
             values.update({"rho_s": s.rho, "E_s": s.E, "nu_s": s.nu, "sigma_y_s": s.sigma_y})
         strings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+        strings.update(wall_variables(self.wall))
         if self.adaptive:
             strings.update(adaptive_step(self.impact_load(), self.target_error,
                                          self.dt).variables())

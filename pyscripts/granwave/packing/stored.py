@@ -72,6 +72,11 @@ class StoredPacking:
         """The lowest point of the packing, min(y - r) (m)."""
         return float(np.min(self.y - self.radius))
 
+    @property
+    def ytop(self) -> float:
+        """The highest point of the packing, max(y + r) (m): where a top wall touches it."""
+        return float(np.max(self.y + self.radius))
+
     def row0(self) -> NDArray[np.bool_]:
         """Beads of row 0 (as ``inputs/packing.in`` selects them)."""
         return (self.y - self.radius) < (self.ylow + 0.5 * self.rmax)
@@ -252,11 +257,14 @@ def check_packing_file(path: str) -> None:
 
 
 def load_variables(packing: StoredPacking, load: str,
-                   striker_radius: float | None = None) -> dict[str, str]:
+                   striker_radius: float | None = None, wall: bool = False) -> dict[str, str]:
     """``-var`` settings of ``inputs/packing.in`` for a data packing: ``rmax``, ``ylow`` and,
     for a bead load, ``load_id`` or, for a striker (of ``striker_radius``, default rmax),
-    ``ystrike`` and the atom types the file declares, ``data_types`` (if more than 1)."""
+    ``ystrike`` and the atom types the file declares, ``data_types`` (if more than 1); with a
+    ``wall``, its highest point ``ytop``."""
     values: dict[str, float | int] = {"rmax": packing.rmax, "ylow": packing.ylow}
+    if wall:
+        values["ytop"] = packing.ytop
     if load == "bead":
         values["load_id"] = packing.load_bead()
     elif load == "striker":

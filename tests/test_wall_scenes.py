@@ -1,0 +1,167 @@
+"""Chains and packings that end at a wall (issue 13, item 4 and 7): ``-var wall`` of
+``inputs/chain.in`` and ``inputs/packing.in``, ``--wall`` of ``granwave chain|packing``.
+
+What is checked against what:
+- momentum: the pulse's impulse (fix halfsine applies it exactly) minus the wall's impulse equals
+  the beads' momentum at the end, to 1e-6 (the wall's impulse is accumulated with the
+  trapezoidal rule velocity Verlet's kicks use, so only round-off separates them);
+- energy: kinetic + pair + dissipated + the wall's stored and dissipated energy - work closes,
+  to 1e-6 for Hertz and 1e-5 for pag at 5 ns (the issue's bounds);
+- outputs: wall.csv's samples are those of the per-contact samples, the summary's peak is their
+  largest, its impulse the thermo's, and the trapezoidal integral of the samples agrees with it
+  to the sampling error;
+- a wall that is never reached carries no force, and the run without a wall is unchanged.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from granwave.chain import ChainScene, run_scene
+from granwave.core.logs import parse_thermo
+from granwave.core.material import MATERIALS
+from granwave.core.wall import check_wall, parse_wall
+from granwave.packing import PackingScene, run_packing
+from tests.conftest import BIN, INPUTS
+
+STEEL = MATERIALS["chrome_steel_52100"]
+
+
+def momentum(lmp: Any, axis: int) -> float:
+    """Total momentum of the atoms along ``axis`` (0: x, 1: y) of an in-process LAMMPS."""
+    n = lmp.extract_global("nlocal")
+    v = np.array(lmp.numpy.extract_atom("v")[:n, axis], copy=True)
+    m = np.array(lmp.numpy.extract_atom("rmass")[:n], copy=True)
+    return float(np.sum(m * v))
+
+
+def run_input(lammps_factory: Callable[..., Any], name: str, **variables: Any) -> Any:
+    """Run an installed input to its end in-process; the LAMMPS instance."""
+    lmp = lammps_factory(**variables)
+    lmp.file(str(INPUTS / name))
+    return lmp
+
+
+@pytest.mark.parametrize("model, closure", [("hertz", 1e-6), ("pag", 1e-5)])
+def test_chain_wall_momentum_and_energy(lammps_factory: Callable[..., Any], tmp_path: Path,
+                                        model: str, closure: float) -> None:
+    """A 10-bead chain hit by the paper's pulse against a rigid wall, 150 us: the wave reaches
+    the wall (which then carries a force) and the beads' final momentum is the pulse's impulse
+    less the wall's."""
+    lmp = run_input(lammps_factory, "chain.in", N=10, model=model, t_end=150e-6, wall="rigid",
+                    thermo_every=100, out=tmp_path)
+    impulse_pulse = 2.0 * 20e3 * 10e-6 / np.pi
+    impulse_wall = lmp.extract_fix("wall", 0, 1, 1)
+    assert impulse_wall > 0.1 * impulse_pulse          # the wall was reached and pushed
+    p = momentum(lmp, 0)
+    # relative to the pulse's impulse: round-off of ~3e4 steps of velocity Verlet
+    assert p == pytest.approx(impulse_pulse - impulse_wall, rel=1e-6, abs=1e-6 * impulse_pulse)
+    balance = lmp.extract_variable("balance")
+    work = lmp.extract_variable("work")
+    assert abs(balance) < closure * work
+    if model == "hertz":
+        assert lmp.extract_fix("wall", 0, 1, 2) == 0.0     # Hertz dissipates nothing
+
+
+def test_chain_wall_cli_outputs(tmp_path: Path) -> None:
+    """``granwave chain --wall stainless_316`` with a steel striker: wall.csv, the summary's wall
+    entries and its energy closure."""
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [str(BIN / "granwave"), "chain", "--beads", "8", "--t-end", "150e-6", "--load",
+         "striker", "--v", "2", "--striker-material", "chrome_steel_52100", "--wall",
+         "stainless_316", "--sample-every", "10", "--out", str(out)],
+        capture_output=True, text=True, timeout=300, check=False)
+    assert proc.returncode == 0, proc.stderr
+    with (out / "wall.csv").open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["time_s", "force_N"]
+    t, f = np.array(rows[1:], dtype=float).T
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scene"]["wall"] == {"E": 193e9, "nu": 0.28, "sigma_y": 240e6, "rho": 8000.0}
+    assert summary["wall_peak_force_N"] == f.max() > 0
+    # the samples' trapezoidal integral against the step-by-step impulse: 10 steps a sample
+    # resolve the ~10 us wall contact (400 samples) to about 1e-4
+    assert np.trapezoid(f, t) == pytest.approx(summary["wall_impulse_Ns"], rel=1e-3)
+    assert summary["wall_dissipated_J"] >= 0.0
+    # pag at 5 ns with striker and wall: the issue's bound
+    assert summary["energy_closure_error_over_work"] < 1e-5
+    thermo = parse_thermo((out / "lammps" / "log.lammps").read_text(), last_only=False)
+    assert summary["wall_impulse_Ns"] == thermo["f_wall[2]"][-1]
+    assert "wall.csv" in proc.stdout
+
+
+def test_chain_wall_not_reached_and_no_wall(tmp_path: Path) -> None:
+    """A wall the wave does not reach by t_end carries no force and leaves the beads' results
+    those of the same chain without a wall, bit for bit."""
+    base = ChainScene(n_beads=30, t_end=40e-6, sample_every=50)
+    free = run_scene(base, tmp_path / "free")
+    walled = run_scene(base.with_(wall="rigid"), tmp_path / "wall")
+    assert walled.wall is not None and free.wall is None
+    assert np.all(walled.wall.force == 0.0) and walled.wall.impulse == 0.0
+    assert np.array_equal(walled.peak_forces(), free.peak_forces())
+    assert np.array_equal(walled.contacts.dissipated, free.contacts.dissipated)
+    assert len(walled.wall.times) == len(walled.times)
+    assert np.array_equal(walled.wall.times, walled.times)
+
+
+def test_packing_wall_momentum_energy_and_files(tmp_path: Path) -> None:
+    """A 5 x 6 hexagonal pag packing hit on one bead against a rigid top wall: the beads'
+    momentum along y is the pulse's impulse less the wall's, the energy closes and the files
+    are written."""
+    scene = PackingScene(lattice="hex", across=5, rows=6, t_end=120e-6, sample_every=20,
+                         wall="rigid")
+    result = run_packing(scene, tmp_path)
+    assert result is not None and result.wall is not None
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["wall_impulse_Ns"] > 0.05 * 2.0 * 20e3 * 10e-6 / np.pi
+    assert summary["energy_closure"] < 1e-5
+    assert (tmp_path / "wall.csv").read_text().startswith("time_s,force_N\n")
+    assert summary["wall_peak_force_N"] == float(result.wall.force.max())
+
+
+def test_packing_wall_momentum(lammps_factory: Callable[..., Any], tmp_path: Path) -> None:
+    """packing.in with -var wall rigid: along y, the pulse's impulse less the wall's is the
+    beads' momentum (to round-off, as for the chain)."""
+    lmp = run_input(lammps_factory, "packing.in", nx=5, ny=6, t_end=120e-6, wall="rigid",
+                    out=tmp_path)
+    impulse_pulse = 2.0 * 20e3 * 10e-6 / np.pi
+    impulse_wall = lmp.extract_fix("wall", 0, 1, 1)
+    assert impulse_wall > 0.05 * impulse_pulse
+    p = momentum(lmp, 1)
+    assert p == pytest.approx(impulse_pulse - impulse_wall, rel=1e-6, abs=1e-6 * impulse_pulse)
+    assert abs(momentum(lmp, 0)) < 1e-9 * impulse_pulse     # the load is along y only
+
+
+@pytest.mark.parametrize("name, expected", [("none", None), ("rigid", "rigid"),
+                                            ("brass", MATERIALS["brass"])])
+def test_parse_wall(name: str, expected: Any) -> None:
+    assert parse_wall(name) == expected
+
+
+def test_bad_walls(tmp_path: Path) -> None:
+    """An unknown wall is refused by name (with the allowed ones), in Python, on the command
+    line and by the input."""
+    with pytest.raises(ValueError, match="unknown wall 'glass': expected none, rigid or a "
+                                         "material .*brass"):
+        parse_wall("glass")
+    with pytest.raises(ValueError, match="wall must be None, 'rigid' or a Material, got 3"):
+        check_wall(3)                                   # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="wall must be"):
+        ChainScene(wall="soft")
+    proc = subprocess.run([str(BIN / "granwave"), "chain", "--wall", "glass", "--out",
+                           str(tmp_path)], capture_output=True, text=True, timeout=60,
+                          check=False)
+    assert proc.returncode == 2 and "unknown wall 'glass'" in proc.stderr
+    lmp = subprocess.run([str(BIN / "lmp"), "-in", str(INPUTS / "chain.in"), "-var", "wall",
+                          "soft", "-var", "run", "no", "-log", "none"], capture_output=True,
+                         text=True, timeout=60, check=False, cwd=tmp_path)
+    assert "wall must be none, rigid or material, got soft" in lmp.stdout
