@@ -34,7 +34,8 @@ set(GRANWAVE_PLUGIN_SOURCES
   pair_style/pair_gran_ep.cpp
   pair_style/fix_gran_ep_history.cpp
   pair_style/fix_halfsine.cpp
-  pair_style/fix_dt_gran_ep.cpp)
+  pair_style/fix_dt_gran_ep.cpp
+  pair_style/fix_wall_gran_ep.cpp)
 set(GRANWAVE_LAW_SOURCES pair_style/law_capi.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h
@@ -44,7 +45,8 @@ set(GRANWAVE_HEADERS
   pair_style/fix_halfsine.h
   pair_style/halfsine_pulse.h
   pair_style/granwave_warnings.h
-  pair_style/fix_dt_gran_ep.h)
+  pair_style/fix_dt_gran_ep.h
+  pair_style/fix_wall_gran_ep.h)
 
 # build id: SHA-256 of (path and SHA-256 of each source, in the order above) and the LAMMPS
 # version, so that identical sources built on the same wheel give identical ids (gw_build_id()
@@ -58,7 +60,8 @@ endforeach()
 string(SHA256 GRANWAVE_BUILD_ID "${_digests}")
 message(STATUS "granwave: build id ${GRANWAVE_BUILD_ID}")
 
-# the LAMMPS plugin: pair gran/ep, its history fix, fix halfsine and fix dt/gran_ep
+# the LAMMPS plugin: pair gran/ep, its history fix, fix halfsine, fix dt/gran_ep and fix
+# wall/gran_ep
 add_library(granwaveplugin MODULE ${GRANWAVE_PLUGIN_SOURCES})
 set_target_properties(granwaveplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_link_libraries(granwaveplugin PRIVATE lammps_headers)

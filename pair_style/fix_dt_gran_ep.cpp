@@ -128,8 +128,10 @@ void FixDtGranEP::init()
                "from it), got pair style {}",
                force->pair_style ? force->pair_style : "none");
   // fix halfsine corrects its force when dt changes (reset_dt); in setup that force must
-  // already be in f, so the pulse must come first
+  // already be in f, so the pulse must come first. A wall's contacts are computed in its
+  // setup, so walls come first too.
   bool seen_self = false;
+  wall_omega.clear();
   for (auto &ifix : modify->get_fix_list()) {
     if (ifix == this) seen_self = true;
     else if (seen_self && strcmp(ifix->style, "halfsine") == 0)
@@ -137,6 +139,16 @@ void FixDtGranEP::init()
                  "Fix dt/gran_ep {} must be defined after fix halfsine {} (the pulse corrects "
                  "its force when dt changes)",
                  id, ifix->id);
+    else if (strcmp(ifix->style, "wall/gran_ep") == 0) {
+      if (seen_self)
+        error->all(FLERR,
+                   "Fix dt/gran_ep {} must be defined after fix wall/gran_ep {} (the step "
+                   "follows the wall's contacts, which the wall computes first)",
+                   id, ifix->id);
+      int wdim = -1;
+      const auto *w = static_cast<const double *>(ifix->extract("omega_max", wdim));
+      if (w && wdim == 0) wall_omega.push_back(w);
+    }
   }
   if (dtmin > 0.0 && update->dt < dtmin && comm->me == 0)
     error->warning(FLERR, "Fix dt/gran_ep: the time step {} is below min {}; it will be raised",
@@ -178,16 +190,17 @@ void FixDtGranEP::post_run()
 
 /* ----------------------------------------------------------------------
    new dt from the forces just computed: fraction * t_c of the stiffest
-   contact (t_c = sqrt(2 m* / k) = sqrt(2) / omega, as core/timestep.py),
-   at most grow * dt, at most Tfraction * T during the pulse, within
+   contact, bead-bead or bead-wall (t_c = sqrt(2 m* / k) = sqrt(2) / omega,
+   as core/timestep.py; m* = m on a wall), at most grow * dt, at most Tfraction * T during the pulse, within
    [dtmin, dtmax]; unchanged when nothing touches
 ------------------------------------------------------------------------- */
 
 void FixDtGranEP::adapt()
 {
   checked_step = update->ntimestep;
-  double omega = 0.0;
-  MPI_Allreduce(omega_max, &omega, 1, MPI_DOUBLE, MPI_MAX, world);
+  double omega = 0.0, mine = *omega_max;
+  for (const double *w : wall_omega) mine = std::max(mine, *w);
+  MPI_Allreduce(&mine, &omega, 1, MPI_DOUBLE, MPI_MAX, world);
 
   const double dt_old = update->dt;
   double dt = dt_old;

@@ -10,6 +10,8 @@
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixDtGranEP : public Fix {
@@ -33,6 +35,7 @@ class FixDtGranEP : public Fix {
   int every;                             // steps between resets (N)
   double t_stop;                         // stop a run once time >= t_stop (0: never)
   const double *omega_max;               // sqrt(k/m*) of the stiffest contact, from gran/ep
+  std::vector<const double *> wall_omega;    // the same of each fix wall/gran_ep's contacts
   double tc_last;                        // t_c of the stiffest contact at the last reset (0: none)
   bigint resets;                         // how many times dt changed
   bigint checked_step;                   // step of the last reset check (-1: none yet)

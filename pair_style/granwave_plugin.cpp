@@ -1,10 +1,12 @@
 /* ----------------------------------------------------------------------
-   granwave: registers pair gran/ep, its history fix, fix halfsine and fix dt/gran_ep
+   granwave: registers pair gran/ep, its history fix, fix halfsine, fix dt/gran_ep and
+   fix wall/gran_ep
 ------------------------------------------------------------------------- */
 
 #include "fix_dt_gran_ep.h"
 #include "fix_gran_ep_history.h"
 #include "fix_halfsine.h"
+#include "fix_wall_gran_ep.h"
 #include "pair_gran_ep.h"
 
 #include "lammps.h"
@@ -50,6 +52,11 @@ static void *create_dt(void *lmp, int argc, char **argv)
   return static_cast<Fix *>(new FixDtGranEP(static_cast<LAMMPS *>(lmp), argc, argv));
 }
 
+static void *create_wall(void *lmp, int argc, char **argv)
+{
+  return static_cast<Fix *>(new FixWallGranEP(static_cast<LAMMPS *>(lmp), argc, argv));
+}
+
 static void *create_history(void *lmp, int argc, char **argv)
 {
   return static_cast<Fix *>(new FixGranEPHistory(static_cast<LAMMPS *>(lmp), argc, argv));
@@ -85,5 +92,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   rec.name = "dt/gran_ep";
   rec.info = "adaptive time step from the stiffest gran/ep contact and the pulse";
   rec.creator.v2 = &create_dt;
+  add(&rec, lmp);
+
+  rec.name = "wall/gran_ep";
+  rec.info = "flat wall touching beads through the gran/ep law, with history";
+  rec.creator.v2 = &create_wall;
   add(&rec, lmp);
 }

@@ -805,3 +805,21 @@ double PairGranEP::memory_usage()
   const double n = atom->ntypes + 1;
   return n * n * (5.0 * sizeof(double) + 2.0 * sizeof(int) + sizeof(ContactLaw));
 }
+
+/* ----------------------------------------------------------------------
+   law of type itype's beads on a flat wall of E, nu, sigma_y (fix wall/gran_ep;
+   a rigid wall has e_wall infinite and sigma_y_wall infinite): E* from the bead's
+   pair_coeff I I and the wall, the smaller sigma_y, this pair style's options;
+   false when pair_coeff I I was not given
+------------------------------------------------------------------------- */
+
+bool PairGranEP::wall_law(int itype, double e_wall, double nu_wall, double sigma_y_wall,
+                          ContactLaw &law) const
+{
+  if (!allocated || itype < 1 || itype > atom->ntypes || !setflag[itype][itype]) return false;
+  const double es =
+      GranWave::effective_modulus(e_mod[itype][itype], nu[itype][itype], e_wall, nu_wall);
+  const double sy = MIN(sigma_y[itype][itype], sigma_y_wall);
+  law = ContactLaw(static_cast<Model>(model[itype][itype]), es, sy, pag_form, thornton_pressure);
+  return true;
+}

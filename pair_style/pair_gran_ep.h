@@ -34,6 +34,10 @@ class PairGranEP : public Pair {
   void *extract(const char *, int &) override;
   double memory_usage() override;
 
+  // law of type itype's beads against a flat wall (fix wall/gran_ep); false without pair_coeff I I
+  bool wall_law(int itype, double e_wall, double nu_wall, double sigma_y_wall,
+                GranWave::ContactLaw &law) const;
+
  private:
   // per-type coefficients: as given (E, nu) and in use after mixing
   double **e_mod, **nu, **sigma_y, **estar;
