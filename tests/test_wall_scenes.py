@@ -76,7 +76,7 @@ def test_chain_wall_cli_outputs(tmp_path: Path) -> None:
     entries and its energy closure."""
     out = tmp_path / "run"
     proc = subprocess.run(
-        [str(BIN / "granwave"), "chain", "--beads", "8", "--t-end", "150e-6", "--load",
+        [str(BIN / "granwave"), "chain", "--beads", "8", "--t-end", "400e-6", "--load",
          "striker", "--v", "2", "--striker-material", "chrome_steel_52100", "--wall",
          "stainless_316", "--sample-every", "10", "--out", str(out)],
         capture_output=True, text=True, timeout=300, check=False)

@@ -100,6 +100,6 @@ def _collect(scene: ChainScene, work: Path, version: int, window_contacts: int |
     analysed = analyse_contacts(lambda: contact_frames(dump, index, scene.dt), index.pairs,
                                 window_contacts=window_contacts, overlaps=True)
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
-    wall = None if scene.wall is None else WallRecord.from_run(work, thermo)
+    wall = None if scene.wall is None else WallRecord.from_run(work, thermo, analysed.times)
     return ChainResult.from_analysis(scene, analysed, contact_positions(scene.radii()), thermo,
                                      version, analysed.alpha_max, wall)

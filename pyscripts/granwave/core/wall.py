@@ -106,11 +106,23 @@ class WallRecord:
     dissipated: float
 
     @classmethod
-    def from_run(cls, work: Path, thermo: dict[str, list[float]]) -> WallRecord:
-        """Read a run's wall samples (``wall.dat`` in ``work``) and its thermo columns."""
+    def from_run(cls, work: Path, thermo: dict[str, list[float]],
+                 times: NDArray[np.float64]) -> WallRecord:
+        """Read a run's wall samples (``wall.dat`` in ``work``) and its thermo columns; the
+        samples are those of the per-contact dump, at its ``times`` (one definition of the
+        sample times: LAMMPS' accumulated ``time`` differs from them in the last digits).
+
+        Raises
+        ------
+        RuntimeError
+            If the file holds another number of samples.
+        """
         samples = np.loadtxt(work / SAMPLES, comments="#", ndmin=2)
-        return cls(samples[:, 1].copy(), samples[:, 2].copy(), float(thermo[IMPULSE][-1]),
-                   float(thermo[DISSIPATED][-1]))
+        if len(samples) != len(times):
+            raise RuntimeError(f"{len(samples)} wall samples in {work / SAMPLES} for "
+                               f"{len(times)} per-contact samples")
+        return cls(np.asarray(times, dtype=np.float64), samples[:, 2].copy(),
+                   float(thermo[IMPULSE][-1]), float(thermo[DISSIPATED][-1]))
 
     def summary(self) -> dict[str, float]:
         """The wall's entries of summary.json: the peak force over the samples (as a contact's

@@ -146,6 +146,6 @@ def collect(scene: PackingScene, work: Path, version: int, ranks: int = 1,
     loaded = Loaded.from_columns(*(load0.column(name)
                                    for name in ("id", "x", "y", "v_isloaded", "v_isrow0")))
     assert analysed.alpha_max is not None
-    wall = None if scene.wall is None else WallRecord.from_run(work, thermo)
+    wall = None if scene.wall is None else WallRecord.from_run(work, thermo, analysed.times)
     return PackingResult(scene, atoms, analysed.contacts, analysed.alpha_max,
                          analysed.times, thermo, version, ranks, wall_time, loaded, wall)
