@@ -165,3 +165,52 @@ def test_bad_walls(tmp_path: Path) -> None:
                           "soft", "-var", "run", "no", "-log", "none"], capture_output=True,
                          text=True, timeout=60, check=False, cwd=tmp_path)
     assert "wall must be none, rigid or material, got soft" in lmp.stdout
+
+
+def wall_samples(directory: Path) -> np.ndarray:
+    """The (time, force) rows of a run's wall.csv."""
+    return np.loadtxt(directory / "wall.csv", delimiter=",", skiprows=1, ndmin=2)
+
+
+def test_chain_wall_killed_mid_contact_and_resumed(tmp_path: Path) -> None:
+    """A 10-bead pag chain against a rigid wall, killed after its first checkpoint (200 us),
+    which falls while bead 10 presses the yielded wall contact (121-292 us on this chain), and
+    resumed: summary.json (with the wall's impulse and dissipation) and wall.csv are those of
+    the uninterrupted run exactly (the restart file holds the wall's contact record and its
+    accumulators)."""
+    from tests.test_resume import MANIFEST, check_resumed  # noqa: PLC0415
+
+    args = ["chain", "--beads", "10", "--t-end", "1e-3", "--wall", "rigid"]
+    plain, killed = check_resumed(args, tmp_path, "200e-6")
+    manifest = json.loads((killed / MANIFEST).read_text())
+    assert "finished" in manifest
+    samples = wall_samples(plain)
+    summary = json.loads((plain / "summary.json").read_text())
+    assert summary["wall_dissipated_J"] > 0                 # the wall contact yielded
+    # the first checkpoint's time lies inside the wall contact of the uninterrupted run
+    touching = samples[samples[:, 1] > 0, 0]
+    assert touching[0] < 200e-6 < touching[-1]
+    assert (killed / "wall.csv").read_bytes() == (plain / "wall.csv").read_bytes()
+
+
+@pytest.mark.mpi
+def test_packing_wall_two_ranks_equal_serial(tmp_path: Path) -> None:
+    """mpiexec -n 2 granwave packing --wall rigid: the wall's samples, impulse and dissipation
+    (its contacts yield) equal the serial run's to 1e-10."""
+    from tests.test_packing import granwave  # noqa: PLC0415
+
+    args = ["packing", "--lattice", "hex", "--across", "5", "--rows", "6", "--load", "bead",
+            "--t-end", "150e-6", "--wall", "rigid"]
+    serial = granwave(*args, "--out", str(tmp_path / "serial"))
+    assert serial.returncode == 0, serial.stderr
+    two = granwave(*args, "--out", str(tmp_path / "two"), nprocs=2)
+    assert two.returncode == 0, two.stderr
+    one, both = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("serial",
+                                                                                  "two"))
+    assert both["ranks"] == 2 and one["wall_dissipated_J"] > 0
+    # the same arithmetic on either decomposition but for the order of force sums
+    for key in ("wall_peak_force_N", "wall_impulse_Ns", "wall_dissipated_J"):
+        assert both[key] == pytest.approx(one[key], rel=1e-10), key
+    a, b = wall_samples(tmp_path / "serial"), wall_samples(tmp_path / "two")
+    assert np.array_equal(a[:, 0], b[:, 0])
+    assert np.allclose(b[:, 1], a[:, 1], rtol=1e-10, atol=1e-10 * a[:, 1].max())

@@ -110,7 +110,8 @@ class WallRecord:
                  times: NDArray[np.float64]) -> WallRecord:
         """Read a run's wall samples (``wall.dat`` in ``work``) and its thermo columns; the
         samples are those of the per-contact dump, at its ``times`` (one definition of the
-        sample times: LAMMPS' accumulated ``time`` differs from them in the last digits).
+        sample times: LAMMPS' accumulated ``time`` differs from them in the last digits); a
+        step written twice (a resumed run's restart step) counts once.
 
         Raises
         ------
@@ -118,6 +119,8 @@ class WallRecord:
             If the file holds another number of samples.
         """
         samples = np.loadtxt(work / SAMPLES, comments="#", ndmin=2)
+        # (a resumed run writes the sample of its restart step again)
+        samples = samples[np.concatenate([[True], np.diff(samples[:, 0]) > 0])]
         if len(samples) != len(times):
             raise RuntimeError(f"{len(samples)} wall samples in {work / SAMPLES} for "
                                f"{len(times)} per-contact samples")
