@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -29,7 +31,7 @@ from granwave.core.contacts import ContactIndex
 from granwave.core.material import Material, material, reduced
 from granwave.core.peaks import final_alpha_max, peak_force
 from tests.chain_helpers import relative_difference
-from tests.conftest import BRASS
+from tests.conftest import BRASS, INPUTS
 
 R = BRASS["R"]
 STEEL = "chrome_steel_52100"
@@ -332,3 +334,52 @@ def test_steel_striker_on_brass_pag_chain_against_lammps(tmp_path: Path) -> None
     assert rebound < 0
     assert relative_difference(np.array([rebound]), ref.v[-1:, 0]) < 1e-6
     assert res.energy_closure() < 1e-5
+
+
+def test_hertz_steel_brass_dimer_chain_against_lammps(lammps_factory: Callable[..., Any],
+                                                       tmp_path: Path) -> None:
+    """A Hertz dimer chain of 20 beads, brass (R, odd beads) and chrome steel (3.5 mm, even
+    beads), hit by a 3 mm steel striker at 1 m/s: inputs/chain.in with ``profile alternating``
+    and ``load striker`` (types 1 brass, 2 steel), the even beads set to type 2 and steel's
+    density before the run, so that every bead contact mixes steel and brass (pair 1 2) and the
+    striker's is steel on brass; dt = 5 ns, 300 us. Against the reference from from_beads:
+    every mass, the peak force of each contact whose peak is final, and every velocity
+    at the end.
+
+    Hertz contacts do not yield, so LAMMPS' alpha_max is the current overlap and its peak the
+    largest sample (every 2 steps: a sampling error ~(pi 10 ns / 30 us)^2 / 8 ~ 1e-7).
+    Measured: peaks within 1.2e-7, velocities within 2.6e-8 of v; 1e-6 bounds both (the issue
+    asks 1e-4)."""
+    n, r2, rs, v, t_end, dt = 20, 3.5e-3, 3e-3, 1.0, 300e-6, 5e-9
+    brass, steel = material("brass"), material(STEEL)
+    lmp = lammps_factory(N=n, R=R, profile="alternating", R2=r2, model="hertz", load="striker",
+                         v=v, Rs=rs, rho=brass.rho, E=brass.E, nu=brass.nu, rho_s=steel.rho,
+                         E_s=steel.E, nu_s=steel.nu, dt=dt, t_end=t_end, dump_every=2,
+                         thermo_every=1000, out=str(tmp_path), run="no")
+    lmp.file(str(INPUTS / "chain.in"))
+    lmp.commands_string(f'variable even atom "id%2==0 && id<={n}"\n'
+                        "group even variable even\n"
+                        "set group even type 2\n"
+                        f"set group even density {steel.rho!r}\n"
+                        f"run {round(t_end / dt)}\n")
+    order = np.argsort(lmp.numpy.extract_atom("id"))
+    mass = lmp.numpy.extract_atom("rmass")[order]
+    vx = lmp.numpy.extract_atom("v")[order, 0]
+    radii = [R if i % 2 == 0 else r2 for i in range(n)]
+    mats = [brass if i % 2 == 0 else steel for i in range(n)]
+    model = ChainModel.from_beads(radii, mats, "hertz", striker=Striker(rs, steel, v))
+    # every contact, the striker's too, is steel on brass: one mixed law
+    assert model.law is not None
+    assert model.law.estar == pytest.approx(estar_of(brass, steel), rel=1e-15)
+    # the model's beads: the striker (atom N+1) first, then 1..N
+    # (measured equal; a few ulps allowed for another order of 4/3 pi r^3 rho)
+    assert np.r_[mass[n], mass[:n]] == pytest.approx(model.masses, rel=1e-14)
+    ref = solve_chain(model, t_end, rtol=1e-11)
+    last, settled = final_alpha_max(tmp_path / "contacts.dump",
+                                    ContactIndex(model.contact_pairs()), dt, t_end)
+    lmp_peaks = np.array([peak_force(model.contact_law(k), float(r), float(a))
+                          for k, (r, a) in enumerate(zip(model.rstar, last, strict=True))])
+    assert settled[0] and settled.sum() >= 10
+    err = np.abs(lmp_peaks[settled] / ref.peak_forces()[settled] - 1.0)
+    assert err.max() < 1e-6
+    assert relative_difference(np.r_[vx[n], vx[:n]], ref.v[-1], scale=v) < 1e-6
