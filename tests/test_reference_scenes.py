@@ -28,6 +28,7 @@ from granwave.chain.reference import (
 )
 from granwave.chain.scene import ChainScene
 from granwave.core.contacts import ContactIndex
+from granwave.core.law import ContactLaw
 from granwave.core.material import Material, material, reduced
 from granwave.core.peaks import final_alpha_max, peak_force
 from tests.chain_helpers import relative_difference
@@ -93,6 +94,30 @@ def test_sphere_on_rigid_hertz_wall(v: float) -> None:
                                                   rel=1e-8)
     assert ref.wall_dissipated() == 0.0
     assert ref.energy_closure() < 1e-8
+
+
+def test_wall_gap_delays_the_contact() -> None:
+    """Two brass beads apart by the chain's gap and a wall 1 um behind the second: bead 2,
+    launched at 0.5 m/s toward the wall, touches it after gap / v and leaves it t_c later (the
+    Hertz closed form); the wall's own gap is its contact's rest state, and bead 1 stays at
+    rest until bead 2 comes back. Measured 2e-12 (end of contact), 8e-12 (overlap); 1e-8 as
+    above."""
+    brass = material("brass")
+    v, gap = 0.5, 1e-6
+    model = ChainModel.from_beads([R, R], brass, "hertz", wall=Wall(gap=gap))
+    assert isinstance(model.gap, np.ndarray) and model.gap[-1] == gap
+    assert model.gap[0] == pytest.approx(2e-10 * R, rel=1e-12)     # inputs/chain.in's gap_rel
+    model = dataclasses.replace(model, v0=np.array([0.0, v]))
+    m = float(model.masses[1])
+    delta = (15.0 * m * v**2 / (16.0 * estar_of(brass, None) * math.sqrt(R))) ** 0.4
+    t_c = HERTZ_TIME * delta / v
+    ref = solve_chain(model, gap / v + 1.5 * t_c, rtol=1e-12)
+    assert ref.alpha[0, -1] == -gap
+    assert end_of_contact(ref, 1) == pytest.approx(gap / v + t_c, rel=1e-8)
+    assert ref.alpha_max[-1, -1] == pytest.approx(delta, rel=1e-8)
+    # bead 1 stays at rest until bead 2, back from the wall, closes the gaps again
+    back = ref.t <= end_of_contact(ref, 1) + gap / v
+    assert np.all(ref.v[back, 0] == 0.0) and ref.v[-1, 0] < 0.0
 
 
 @pytest.mark.parametrize("v", [0.3, 3.0])
@@ -289,6 +314,10 @@ def test_from_scene_striker_is_from_beads() -> None:
         (lambda: Striker(-1.0, "brass", 1.0), "striker radius must be > 0"),
         (lambda: Wall(gap=-1e-9), "wall gap must be >= 0"),
         (lambda: Wall(material=3.0), "expected a Material or a material name"),
+        (lambda: ChainModel(masses=np.ones(2), rstar=np.ones(1)), "give the contact law"),
+        (lambda: ChainModel(masses=np.ones(2), rstar=np.ones(2), wall=True,
+                            gap=np.zeros(3), law=ContactLaw("hertz", E=1e9, nu=0.3)),
+         r"gap must be one value or 2"),
     ],
 )
 def test_bad_beads(call: object, message: str) -> None:
