@@ -197,6 +197,8 @@ def test_from_beads_mixes_as_gran_ep() -> None:
         assert law.model == "pag" and law.pag_form == "printed"
     assert model.contact_pairs().tolist() == [[1, 7], [1, 2], [2, 3], [3, 4], [4, 5], [5, 6],
                                               [WALL_ID, 6]]
+    assert model.contact_pairs()[model.bead_contacts].tolist() == [[1, 2], [2, 3], [3, 4],
+                                                                   [4, 5], [5, 6]]
     assert model.v0 is not None and model.v0.tolist() == [2.0, 0, 0, 0, 0, 0, 0]
     rigid = ChainModel.from_beads(radii, mats, "pag", wall=Wall()).contact_law(-1)
     assert rigid.estar == pytest.approx(estar_of(mats[-1], None), rel=1e-15)

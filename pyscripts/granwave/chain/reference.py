@@ -411,6 +411,12 @@ class ChainModel:
         assert self.law is not None
         return self.law
 
+    @property
+    def bead_contacts(self) -> slice:
+        """The contacts between beads 1..N (neither the striker's nor the wall's), in the
+        order of :meth:`granwave.chain.ChainResult.peak_forces`."""
+        return slice(int(self.striker), self.n_beads - 1)
+
     def contact_pairs(self) -> NDArray[np.int64]:
         """Atom IDs of each contact as ``inputs/chain.in`` numbers them, shape (contacts, 2):
         beads 1..N from the loaded end, the striker N+1, the wall :data:`WALL_ID` (0)."""
