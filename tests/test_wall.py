@@ -385,3 +385,60 @@ def test_bead_beyond_the_wall_is_refused(lammps_factory: Factory) -> None:
     lmp.commands_list(BASE + PAIR + ["fix wall all wall/gran_ep xhi -0.001 rigid"])
     with pytest.raises(Exception, match="atom 1 overlaps the wall by .* its centre is beyond"):
         lmp.command("run 0")
+
+
+# --- faces and wall materials -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("face", ["xlo", "xhi", "ylo", "yhi", "zlo", "zhi"])
+def test_every_face(lammps_factory: Factory, face: str) -> None:
+    """A Hertz bead thrown at each face bounces back at -v with the closed-form overlap; the
+    impulse is positive, 2 m v, and the force pushes away from the wall."""
+    v = 1.0
+    axis, sign = "xyz".index(face[0]), (1.0 if face[1:] == "hi" else -1.0)
+    velocity = [0.0, 0.0, 0.0]
+    velocity[axis] = sign * v
+    lmp = lammps_factory()
+    lmp.commands_list([line.replace("create_box 2", "create_box 1") for line in BASE] + [
+        "pair_style gran/ep", f"pair_coeff 1 1 hertz {E} {NU}",
+        "velocity all set {} {} {}".format(*velocity),
+        f"fix wall all wall/gran_ep {face} {sign * R} rigid", "run 20000 post no"])
+    f = lmp.numpy.extract_atom("f")[0]
+    assert -sign * f[axis] > 0.0 and f[axis] == -sign * wall_vector(lmp, FORCE)
+    assert np.delete(f, axis).tolist() == [0.0, 0.0]
+    lmp.command("run 30000 post no")
+    vel = lmp.numpy.extract_atom("v")[0]
+    delta = (15.0 * MASS * v * v / (16.0 * ESTAR_RIGID * math.sqrt(R))) ** 0.4
+    # 1 ns steps, as the Hertz test above (there: restitution 1e-11, overlap 4e-10 off)
+    assert vel[axis] == pytest.approx(-sign * v, rel=1e-6)
+    assert peak_overlap(lmp) == pytest.approx(delta, rel=1e-4)
+    assert wall_vector(lmp, IMPULSE) == pytest.approx(2.0 * MASS * v, rel=1e-6)
+
+
+STEEL_WALL = (200e9, 0.29, 300e6)  # E, nu, sigma_y of a wall softer in yield than the brass
+
+
+@pytest.mark.parametrize("model", ["hertz", "pag"])
+def test_wall_of_a_material(lammps_factory: Factory, model: str) -> None:
+    """A wall of E_w, nu_w, sigma_y_w: E* = 1/((1 - nu^2)/E + (1 - nu_w^2)/E_w), the smaller
+    sigma_y; Hertz's overlap and pag's force follow them."""
+    e_w, nu_w, sy_w = STEEL_WALL
+    lmp = wall_run(lammps_factory, t_end=1e-9, model=model, v=1.0, dt=1e-9)
+    lmp.command("unfix wall")
+    lmp.command(f"fix wall all wall/gran_ep xhi {R} {e_w} {nu_w} {sy_w}")
+    estar = 1.0 / ((1.0 - NU**2) / E + (1.0 - nu_w**2) / e_w)
+    law = ContactLaw(model, sigma_y=min(SY, sy_w), estar=estar)
+    for _ in range(8):
+        lmp.command("run 2000 post no")
+        x = float(lmp.numpy.extract_atom("x")[0, 0])
+        force = float(law.force(R, R - (R - x), peak_overlap(lmp))[0][0])
+        # round-off, as test_pag_wall_force_is_the_law
+        assert wall_vector(lmp, FORCE) == pytest.approx(force, rel=1e-12)
+    lmp.command("run 60000 post no")
+    if model == "hertz":
+        delta = (15.0 * MASS / (16.0 * estar * math.sqrt(R))) ** 0.4
+        assert peak_overlap(lmp) == pytest.approx(delta, rel=1e-4)  # as the rigid Hertz test
+        assert lmp.extract_variable("restitution") == pytest.approx(1.0, abs=1e-4)
+    else:
+        assert peak_overlap(lmp) > 10 * law.alpha_y(R)
+        assert 0.0 < lmp.extract_variable("restitution") < 1.0
