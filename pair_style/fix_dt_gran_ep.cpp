@@ -191,8 +191,9 @@ void FixDtGranEP::post_run()
 /* ----------------------------------------------------------------------
    new dt from the forces just computed: fraction * t_c of the stiffest
    contact, bead-bead or bead-wall (t_c = sqrt(2 m* / k) = sqrt(2) / omega,
-   as core/timestep.py; m* = m on a wall), at most grow * dt, at most Tfraction * T during the pulse, within
-   [dtmin, dtmax]; unchanged when nothing touches
+   as core/timestep.py; m* = m on a wall), at most grow * dt, at most
+   Tfraction * T during the pulse, within [dtmin, dtmax]; unchanged when
+   nothing touches
 ------------------------------------------------------------------------- */
 
 void FixDtGranEP::adapt()

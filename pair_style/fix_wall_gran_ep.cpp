@@ -27,8 +27,9 @@ static const char *const FACES[] = {"xlo", "xhi", "ylo", "yhi", "zlo", "zhi"};
 static const char SYNTAX[] = "ID group wall/gran_ep FACE COORD rigid|E nu sigma_y";
 
 // per-atom restart block: its length, the record size it was written with, then the state
-// and the largest overlap
+// and the extras; the exchange buffer: the state and the extras
 enum RestartField { R_LENGTH = 0, R_NSLOT, R_HEADER };
+enum Extra { X_F_LAST = 0, X_PEAK, NEXTRA };
 // global restart: the wall, so that a restart continues against the same one
 enum WallField { W_DIM = 0, W_SIDE, W_COORD, W_RIGID, W_E, W_NU, W_SIGMA_Y, NWALL };
 
@@ -38,9 +39,9 @@ enum WallField { W_DIM = 0, W_SIDE, W_COORD, W_RIGID, W_E, W_NU, W_SIGMA_Y, NWAL
 
 FixWallGranEP::FixWallGranEP(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dim(0), side(1), coord(0.0), rigid(1), e_wall(0.0), nu_wall(0.0),
-    sigma_y_wall(0.0), state(nullptr), peak(nullptr), force_here(0.0), elastic_here(0.0),
-    touching_here(0), omega_max(0.0), totals{0.0, 0.0, 0.0, 0.0, 0.0}, forces_done(0),
-    reduced_at(-1)
+    sigma_y_wall(0.0), state(nullptr), f_last(nullptr), peak(nullptr), force_here(0.0),
+    elastic_here(0.0), touching_here(0), omega_max(0.0), totals{0.0, 0.0, 0.0, 0.0, 0.0},
+    forces_done(0), reduced_at(-1)
 {
   parse_wall(narg, arg);
 
@@ -54,7 +55,7 @@ FixWallGranEP::FixWallGranEP(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   create_attribute = 1;
-  maxexchange = NSTATE + 1;
+  maxexchange = NSTATE + NEXTRA;
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -70,6 +71,7 @@ FixWallGranEP::~FixWallGranEP()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(state);
+  memory->destroy(f_last);
   memory->destroy(peak);
 }
 
@@ -97,7 +99,8 @@ void FixWallGranEP::parse_wall(int narg, char **arg)
   const std::string mat = arg[5];
   if (mat == "rigid") {
     if (narg != 6)
-      error->all(FLERR, "Fix wall/gran_ep: a rigid wall takes no material values, got {} after rigid",
+      error->all(FLERR,
+                 "Fix wall/gran_ep: a rigid wall takes no material values, got {} after rigid",
                  narg - 6);
     rigid = 1;
     // zero compliance: the wall's term of 1/E* vanishes; the bead's yield strength rules
@@ -109,7 +112,8 @@ void FixWallGranEP::parse_wall(int narg, char **arg)
   if (!utils::is_double(mat))
     error->all(FLERR, "Fix wall/gran_ep WALLMAT must be rigid or E nu sigma_y, got {}", mat);
   if (narg != 8)
-    error->all(FLERR, "Fix wall/gran_ep: a wall of a material takes 3 values (E nu sigma_y), got {}",
+    error->all(FLERR,
+               "Fix wall/gran_ep: a wall of a material takes 3 values (E nu sigma_y), got {}",
                narg - 5);
   rigid = 0;
   e_wall = parse_number("E", arg[5]);
@@ -118,7 +122,8 @@ void FixWallGranEP::parse_wall(int narg, char **arg)
   if (!(e_wall > 0.0))
     error->all(FLERR, "Fix wall/gran_ep: the wall's Young's modulus E must be > 0, got {}", arg[5]);
   if (!(nu_wall > -1.0 && nu_wall < 0.5))
-    error->all(FLERR, "Fix wall/gran_ep: the wall's Poisson's ratio nu must be in (-1, 0.5), got {}",
+    error->all(FLERR,
+               "Fix wall/gran_ep: the wall's Poisson's ratio nu must be in (-1, 0.5), got {}",
                arg[6]);
   if (!(sigma_y_wall > 0.0))
     error->all(FLERR, "Fix wall/gran_ep: the wall's yield strength sigma_y must be > 0, got {}",
@@ -132,7 +137,8 @@ double FixWallGranEP::parse_number(const char *what, const char *value)
   if (!utils::is_double(value))
     error->all(FLERR, "Fix wall/gran_ep {} must be a number, got {}", what, value);
   const double x = utils::numeric(FLERR, value, false, lmp);
-  if (!std::isfinite(x)) error->all(FLERR, "Fix wall/gran_ep {} must be finite, got {}", what, value);
+  if (!std::isfinite(x))
+    error->all(FLERR, "Fix wall/gran_ep {} must be finite, got {}", what, value);
   return x;
 }
 
@@ -207,19 +213,17 @@ void FixWallGranEP::post_force(int /*vflag*/)
   double scratch[Record::NSLOT];
   double fsum = 0.0, esum = 0.0, omega2_max = 0.0;
   int ntouch = 0;
+  int beyond = -1;    // first atom whose centre is beyond the wall
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    double *s = state[i];
     const double rstar = radius[i];
     const double alpha = rstar - side * (coord - x[i][dim]);
+    if (alpha <= 0.0 && f_last[i] == 0.0) continue;    // apart, and apart before: nothing
+    double *s = state[i];
     double force = 0.0;
     if (alpha > 0.0) {
-      if (alpha > rstar)
-        error->one(FLERR,
-                   "Fix wall/gran_ep {}: atom {} overlaps the wall by {:.4g} of its radius, its "
-                   "centre is beyond the wall (placed there, or a time step far too large)",
-                   id, atom->tag[i], alpha / rstar);
+      if (alpha > rstar && beyond < 0) beyond = i;
       const ContactLaw &law = laws[type[i]];
       double energy;
       double slope_n = 1.5, slope_from = 0.0;    // stiffness ~ n F / (alpha - alpha_R)
@@ -249,8 +253,16 @@ void FixWallGranEP::post_force(int /*vflag*/)
       }
       if (store && alpha > peak[i]) peak[i] = alpha;
     }
-    if (store) s[IMPULSE] += half_dt * (s[F_LAST] + force);
-    s[F_LAST] = force;
+    if (store) s[IMPULSE] += half_dt * (f_last[i] + force);
+    f_last[i] = force;
+  }
+
+  if (beyond >= 0) {
+    const double ratio = 1.0 - side * (coord - x[beyond][dim]) / radius[beyond];
+    error->one(FLERR,
+               "Fix wall/gran_ep {}: atom {} overlaps the wall by {:.4g} of its radius, its "
+               "centre is beyond the wall (placed there, or a time step far too large)",
+               id, atom->tag[beyond], ratio);
   }
 
   force_here = fsum;
@@ -339,6 +351,7 @@ void FixWallGranEP::restart(char *buf)
 void FixWallGranEP::grow_arrays(int nmax)
 {
   memory->grow(state, nmax, NSTATE, "wall/gran_ep:state");
+  memory->grow(f_last, nmax, "wall/gran_ep:f_last");
   memory->grow(peak, nmax, "wall/gran_ep:peak");
   vector_atom = peak;
 }
@@ -348,6 +361,7 @@ void FixWallGranEP::grow_arrays(int nmax)
 void FixWallGranEP::copy_arrays(int i, int j, int /*delflag*/)
 {
   std::memcpy(state[j], state[i], sizeof(double) * NSTATE);
+  f_last[j] = f_last[i];
   peak[j] = peak[i];
 }
 
@@ -356,7 +370,7 @@ void FixWallGranEP::copy_arrays(int i, int j, int /*delflag*/)
 void FixWallGranEP::set_arrays(int i)
 {
   for (int s = 0; s < NSTATE; s++) state[i][s] = 0.0;
-  peak[i] = 0.0;
+  f_last[i] = peak[i] = 0.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -366,8 +380,9 @@ void FixWallGranEP::set_arrays(int i)
 int FixWallGranEP::pack_exchange(int i, double *buf)
 {
   std::memcpy(buf, state[i], sizeof(double) * NSTATE);
-  buf[NSTATE] = peak[i];
-  return NSTATE + 1;
+  buf[NSTATE + X_F_LAST] = f_last[i];
+  buf[NSTATE + X_PEAK] = peak[i];
+  return NSTATE + NEXTRA;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -375,21 +390,24 @@ int FixWallGranEP::pack_exchange(int i, double *buf)
 int FixWallGranEP::unpack_exchange(int nlocal, double *buf)
 {
   std::memcpy(state[nlocal], buf, sizeof(double) * NSTATE);
-  peak[nlocal] = buf[NSTATE];
-  return NSTATE + 1;
+  f_last[nlocal] = buf[NSTATE + X_F_LAST];
+  peak[nlocal] = buf[NSTATE + X_PEAK];
+  return NSTATE + NEXTRA;
 }
 
 /* ----------------------------------------------------------------------
-   restart: length of this block, record size, the state, the largest overlap
+   restart: length of this block, record size, the state, the last force and
+   the largest overlap
 ------------------------------------------------------------------------- */
 
 int FixWallGranEP::pack_restart(int i, double *buf)
 {
-  buf[R_LENGTH] = R_HEADER + NSTATE + 1;
+  buf[R_LENGTH] = R_HEADER + NSTATE + NEXTRA;
   buf[R_NSLOT] = Record::NSLOT;
   std::memcpy(buf + R_HEADER, state[i], sizeof(double) * NSTATE);
-  buf[R_HEADER + NSTATE] = peak[i];
-  return R_HEADER + NSTATE + 1;
+  buf[R_HEADER + NSTATE + X_F_LAST] = f_last[i];
+  buf[R_HEADER + NSTATE + X_PEAK] = peak[i];
+  return R_HEADER + NSTATE + NEXTRA;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -406,26 +424,27 @@ void FixWallGranEP::unpack_restart(int nlocal, int nth)
                "this build uses {}; rerun from the input script",
                id, static_cast<int>(block[R_NSLOT]), static_cast<int>(Record::NSLOT));
   std::memcpy(state[nlocal], block + R_HEADER, sizeof(double) * NSTATE);
-  peak[nlocal] = block[R_HEADER + NSTATE];
+  f_last[nlocal] = block[R_HEADER + NSTATE + X_F_LAST];
+  peak[nlocal] = block[R_HEADER + NSTATE + X_PEAK];
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixWallGranEP::size_restart(int /*i*/)
 {
-  return R_HEADER + NSTATE + 1;
+  return R_HEADER + NSTATE + NEXTRA;
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixWallGranEP::maxsize_restart()
 {
-  return R_HEADER + NSTATE + 1;
+  return R_HEADER + NSTATE + NEXTRA;
 }
 
 /* ---------------------------------------------------------------------- */
 
 double FixWallGranEP::memory_usage()
 {
-  return static_cast<double>(atom->nmax) * sizeof(double) * (NSTATE + 1);
+  return static_cast<double>(atom->nmax) * sizeof(double) * (NSTATE + NEXTRA);
 }

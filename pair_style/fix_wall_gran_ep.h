@@ -43,14 +43,9 @@ class FixWallGranEP : public Fix {
   double memory_usage() override;
 
  private:
-  // per-atom state: the contact record (contact_record.h's slots), the largest overlap
-  // reached, the wall force of the last force computation and the impulse received so far
-  enum Slot : int {
-    PEAK = GranWave::Record::NSLOT,
-    F_LAST,
-    IMPULSE,
-    NSTATE
-  };
+  // per-atom state: the contact record (contact_record.h's slots), then the impulse
+  // received from the wall so far
+  enum Slot : int { IMPULSE = GranWave::Record::NSLOT, NSTATE };
   // global outputs, compute_vector(0..4)
   enum Output : int { O_FORCE = 0, O_IMPULSE, O_DISSIPATED, O_ELASTIC, O_TOUCHING, NOUTPUT };
 
@@ -64,6 +59,7 @@ class FixWallGranEP : public Fix {
   std::vector<int> has_law;                  // 1 where pair_coeff I I was given
 
   double **state;          // [atom][NSTATE]
+  double *f_last;          // wall force on the atom at the last force computation
   double *peak;            // largest overlap per atom (the per-atom output)
 
   double force_here, elastic_here;    // this rank's sums at the last force computation
