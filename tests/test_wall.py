@@ -442,3 +442,23 @@ def test_wall_of_a_material(lammps_factory: Factory, model: str) -> None:
     else:
         assert peak_overlap(lmp) > 10 * law.alpha_y(R)
         assert 0.0 < lmp.extract_variable("restitution") < 1.0
+
+
+def test_bead_returns_along_its_dent(lammps_factory: Factory) -> None:
+    """The wall record stays while the bead is away: thrown back at 0.5 m/s after a 1 m/s pag
+    impact, the bead reloads along its stored branch below alpha_max, so it leaves at 0.5 m/s
+    and the wall dissipates nothing more."""
+    lmp = wall_run(lammps_factory, model="pag", v=1.0, dt=1e-9)
+    dissipated, peak = wall_vector(lmp, DISSIPATED), peak_overlap(lmp)
+    v_first = float(lmp.numpy.extract_atom("v")[0, 0])
+    assert wall_vector(lmp, TOUCHING) == 0.0 and dissipated > 0.0
+    lmp.command("set atom 1 vx 0.5")
+    lmp.command("run 400000 post no")
+    # the branch is elastic: Verlet's O((dt/t_c)^2) energy error only (1 ns; measured 3e-13)
+    assert float(lmp.numpy.extract_atom("v")[0, 0]) == pytest.approx(-0.5, rel=1e-6)
+    assert wall_vector(lmp, DISSIPATED) == dissipated  # the record did not change
+    assert peak_overlap(lmp) == peak
+    # both impacts in the impulse (setting vx is no wall impulse), exact as above
+    v_last = float(lmp.numpy.extract_atom("v")[0, 0])
+    assert wall_vector(lmp, IMPULSE) == pytest.approx(MASS * (1.0 - v_first + 0.5 - v_last),
+                                                      rel=1e-12)
