@@ -12,6 +12,7 @@
 #include "error.h"
 #include "force.h"
 #include "memory.h"
+#include "neighbor.h"
 #include "update.h"
 
 #include <cmath>
@@ -41,7 +42,7 @@ FixWallGranEP::FixWallGranEP(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dim(0), side(1), coord(0.0), rigid(1), e_wall(0.0), nu_wall(0.0),
     sigma_y_wall(0.0), state(nullptr), f_last(nullptr), peak(nullptr), force_here(0.0),
     elastic_here(0.0), touching_here(0), omega_max(0.0), totals{0.0, 0.0, 0.0, 0.0, 0.0},
-    forces_done(0), reduced_at(-1)
+    forces_done(0), reduced_at(-1), near_valid(0)
 {
   parse_wall(narg, arg);
 
@@ -146,7 +147,7 @@ double FixWallGranEP::parse_number(const char *what, const char *value)
 
 int FixWallGranEP::setmask()
 {
-  return FixConst::POST_FORCE;
+  return FixConst::POST_NEIGHBOR | FixConst::POST_FORCE;
 }
 
 /* ----------------------------------------------------------------------
@@ -155,6 +156,7 @@ int FixWallGranEP::setmask()
 
 void FixWallGranEP::init()
 {
+  near_valid = 0;    // a run may start without a neighbour list build (run N pre no)
   if (!atom->radius_flag)
     error->all(FLERR, "Fix wall/gran_ep requires atom attribute radius (use atom_style sphere)");
   auto *pair = dynamic_cast<PairGranEP *>(force->pair_match("gran/ep", 1));
@@ -192,84 +194,115 @@ void FixWallGranEP::setup(int vflag)
   post_force(vflag);
 }
 
+/* ---------------------------------------------------------------------- */
+
+void FixWallGranEP::setup_post_neighbor()
+{
+  post_neighbor();
+}
+
 /* ----------------------------------------------------------------------
-   wall force on every group atom; records advance (not in setup), and each
-   atom's impulse gains dt (F_last + F_now) / 2, what velocity Verlet's two
-   half kicks of this step took from the wall
+   the atoms that can touch the wall before the next build: between builds
+   an atom moves less than skin/2 since the last one (LAMMPS rebuilds the
+   lists before that, check yes), so one a skin away cannot reach the wall
+------------------------------------------------------------------------- */
+
+void FixWallGranEP::post_neighbor()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const double *radius = atom->radius;
+  double **x = atom->x;
+  const double reach = -neighbor->skin;
+  near.clear();
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double alpha = radius[i] - side * (coord - x[i][dim]);
+    if (alpha > reach || f_last[i] != 0.0) near.push_back(i);
+  }
+  near_valid = 1;
+}
+
+/* ----------------------------------------------------------------------
+   wall force on every group atom near the wall; records advance (not in
+   setup), and each atom's impulse gains dt (F_last + F_now) / 2, what
+   velocity Verlet's two half kicks of this step took from the wall
 ------------------------------------------------------------------------- */
 
 void FixWallGranEP::post_force(int /*vflag*/)
 {
+  if (!near_valid) post_neighbor();
   double **x = atom->x;
-  double **f = atom->f;
   const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
-  const int *type = atom->type;
-  const int *mask = atom->mask;
-  const int nlocal = atom->nlocal;
   const bool store = !update->setupflag;    // history is frozen in setup
-  const double half_dt = 0.5 * update->dt;
 
-  double scratch[Record::NSLOT];
-  double fsum = 0.0, esum = 0.0, omega2_max = 0.0;
-  int ntouch = 0;
-  int beyond = -1;    // first atom whose centre is beyond the wall
-
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double rstar = radius[i];
-    const double alpha = rstar - side * (coord - x[i][dim]);
-    if (alpha <= 0.0 && f_last[i] == 0.0) continue;    // apart, and apart before: nothing
-    double *s = state[i];
-    double force = 0.0;
-    if (alpha > 0.0) {
-      if (alpha > rstar && beyond < 0) beyond = i;
-      const ContactLaw &law = laws[type[i]];
-      double energy;
-      double slope_n = 1.5, slope_from = 0.0;    // stiffness ~ n F / (alpha - alpha_R)
-      if (law.elastic() || (s[Record::ALPHA_MAX] == 0.0 && alpha <= law.alpha_y(rstar))) {
-        // Hertz, and no record: as the pair, a contact is remembered once it yields
-        force = law.loading_force(rstar, alpha);
-        energy = 0.4 * force * alpha;
-      } else {
-        double *rec = s;
-        if (!store) {
-          std::memcpy(scratch, s, sizeof(scratch));
-          rec = scratch;
-        }
-        Record::advance(law, rstar, alpha, rec, force, &energy);
-        slope_n = rec[Record::EXPONENT];
-        slope_from = rec[Record::ALPHA_R];
-      }
-      if (force > 0.0) {
-        f[i][dim] -= side * force;
-        fsum += force;
-        esum += energy;
-        ntouch++;
-        if (rmass) {
-          const double omega2 = slope_n * force / (alpha - slope_from) / rmass[i];
-          if (omega2 > omega2_max) omega2_max = omega2;
-        }
-      }
-      if (store && alpha > peak[i]) peak[i] = alpha;
-    }
-    if (store) s[IMPULSE] += half_dt * (f_last[i] + force);
-    f_last[i] = force;
+  Sums sums;
+  for (const int i : near) {
+    const double alpha = radius[i] - side * (coord - x[i][dim]);
+    // apart now and at the last force computation: nothing to do
+    if (alpha > 0.0 || f_last[i] != 0.0) contact(i, alpha, store, sums);
   }
 
-  if (beyond >= 0) {
-    const double ratio = 1.0 - side * (coord - x[beyond][dim]) / radius[beyond];
+  if (sums.beyond >= 0) {
+    const int i = sums.beyond;
+    const double ratio = 1.0 - side * (coord - x[i][dim]) / radius[i];
     error->one(FLERR,
                "Fix wall/gran_ep {}: atom {} overlaps the wall by {:.4g} of its radius, its "
                "centre is beyond the wall (placed there, or a time step far too large)",
-               id, atom->tag[beyond], ratio);
+               id, atom->tag[i], ratio);
   }
 
-  force_here = fsum;
-  elastic_here = esum;
-  touching_here = ntouch;
-  omega_max = std::sqrt(omega2_max);
+  force_here = sums.force;
+  elastic_here = sums.energy;
+  touching_here = sums.touching;
+  omega_max = std::sqrt(sums.omega2_max);
   forces_done++;
+}
+
+/* ----------------------------------------------------------------------
+   atom i at overlap alpha, touching now or at the last force computation:
+   its wall force, record, largest overlap and impulse
+------------------------------------------------------------------------- */
+
+void FixWallGranEP::contact(int i, double alpha, bool store, Sums &sums)
+{
+  double *s = state[i];
+  double force = 0.0;
+  if (alpha > 0.0) {
+    const double rstar = atom->radius[i];
+    if (alpha > rstar && sums.beyond < 0) sums.beyond = i;
+    const ContactLaw &law = laws[atom->type[i]];
+    double energy;
+    double slope_n = 1.5, slope_from = 0.0;    // stiffness ~ n F / (alpha - alpha_R)
+    if (law.elastic() || (s[Record::ALPHA_MAX] == 0.0 && alpha <= law.alpha_y(rstar))) {
+      // Hertz, and no record: as the pair, a contact is remembered once it yields
+      force = law.loading_force(rstar, alpha);
+      energy = 0.4 * force * alpha;
+    } else {
+      double scratch[Record::NSLOT];
+      double *rec = s;
+      if (!store) {
+        std::memcpy(scratch, s, sizeof(scratch));
+        rec = scratch;
+      }
+      Record::advance(law, rstar, alpha, rec, force, &energy);
+      slope_n = rec[Record::EXPONENT];
+      slope_from = rec[Record::ALPHA_R];
+    }
+    if (force > 0.0) {
+      atom->f[i][dim] -= side * force;
+      sums.force += force;
+      sums.energy += energy;
+      sums.touching++;
+      if (atom->rmass) {
+        const double omega2 = slope_n * force / (alpha - slope_from) / atom->rmass[i];
+        if (omega2 > sums.omega2_max) sums.omega2_max = omega2;
+      }
+    }
+    if (store && alpha > peak[i]) peak[i] = alpha;
+  }
+  if (store) s[IMPULSE] += 0.5 * update->dt * (f_last[i] + force);
+  f_last[i] = force;
 }
 
 /* ----------------------------------------------------------------------

@@ -25,6 +25,8 @@ class FixWallGranEP : public Fix {
   int setmask() override;
   void init() override;
   void setup(int) override;
+  void setup_post_neighbor() override;
+  void post_neighbor() override;
   void post_force(int) override;
   double compute_vector(int) override;
   void *extract(const char *, int &) override;
@@ -58,6 +60,11 @@ class FixWallGranEP : public Fix {
   std::vector<GranWave::ContactLaw> laws;    // by atom type, built in init()
   std::vector<int> has_law;                  // 1 where pair_coeff I I was given
 
+  // group atoms that can touch the wall before the next neighbour list build (those within
+  // a skin of it, or pushed at the last force computation), by local index
+  std::vector<int> near;
+  int near_valid;          // 0 until the list is built for the current atom order
+
   double **state;          // [atom][NSTATE]
   double *f_last;          // wall force on the atom at the last force computation
   double *peak;            // largest overlap per atom (the per-atom output)
@@ -68,6 +75,14 @@ class FixWallGranEP : public Fix {
   double totals[NOUTPUT];              // summed over ranks, at the force computation reduced_at
   bigint forces_done, reduced_at;      // force computations so far; the one in totals (-1: none)
 
+  // this rank's sums over the contacts of one force computation
+  struct Sums {
+    double force = 0.0, energy = 0.0, omega2_max = 0.0;
+    int touching = 0;
+    int beyond = -1;    // first atom whose centre is beyond the wall
+  };
+
+  void contact(int i, double alpha, bool store, Sums &sums);
   void parse_wall(int narg, char **arg);
   double parse_number(const char *what, const char *value);
 };

@@ -462,3 +462,18 @@ def test_bead_returns_along_its_dent(lammps_factory: Factory) -> None:
     v_last = float(lmp.numpy.extract_atom("v")[0, 0])
     assert wall_vector(lmp, IMPULSE) == pytest.approx(MASS * (1.0 - v_first + 0.5 - v_last),
                                                       rel=1e-12)
+
+
+def test_bead_from_afar(lammps_factory: Factory) -> None:
+    """A bead thrown from 6 neighbour skins away reaches the wall through several list builds
+    (the fix follows only atoms within a skin of the wall, refreshed at every build) and
+    bounces with Hertz's overlap."""
+    v, gap = 10.0, 3e-3  # the skin of two_bead.in is 0.1 R = 0.48 mm
+    lmp = wall_run(lammps_factory, t_end=5e-9, model="hertz", v=v, dt=5e-9)
+    lmp.command(f"set atom 1 x {-gap}")
+    lmp.command("run 80000 post no")
+    delta = (15.0 * MASS * v * v / (16.0 * ESTAR_RIGID * math.sqrt(R))) ** 0.4
+    # 5 ns steps in a 21 us contact: (dt/t_c)^2 ~ 6e-8
+    assert peak_overlap(lmp) == pytest.approx(delta, rel=1e-4)
+    assert float(lmp.numpy.extract_atom("v")[0, 0]) == pytest.approx(-v, rel=1e-6)
+    assert lmp.get_thermo("nbuild") >= 6  # each skin/2 of travel triggers a build
