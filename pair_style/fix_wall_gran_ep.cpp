@@ -12,6 +12,7 @@
 #include "error.h"
 #include "force.h"
 #include "memory.h"
+#include "neighbor.h"
 #include "update.h"
 
 #include <cmath>
@@ -27,8 +28,9 @@ static const char *const FACES[] = {"xlo", "xhi", "ylo", "yhi", "zlo", "zhi"};
 static const char SYNTAX[] = "ID group wall/gran_ep FACE COORD rigid|E nu sigma_y";
 
 // per-atom restart block: its length, the record size it was written with, then the state
-// and the largest overlap
+// and the extras; the exchange buffer: the state and the extras
 enum RestartField { R_LENGTH = 0, R_NSLOT, R_HEADER };
+enum Extra { X_F_LAST = 0, X_PEAK, NEXTRA };
 // global restart: the wall, so that a restart continues against the same one
 enum WallField { W_DIM = 0, W_SIDE, W_COORD, W_RIGID, W_E, W_NU, W_SIGMA_Y, NWALL };
 
@@ -38,9 +40,9 @@ enum WallField { W_DIM = 0, W_SIDE, W_COORD, W_RIGID, W_E, W_NU, W_SIGMA_Y, NWAL
 
 FixWallGranEP::FixWallGranEP(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dim(0), side(1), coord(0.0), rigid(1), e_wall(0.0), nu_wall(0.0),
-    sigma_y_wall(0.0), state(nullptr), peak(nullptr), force_here(0.0), elastic_here(0.0),
-    touching_here(0), omega_max(0.0), totals{0.0, 0.0, 0.0, 0.0, 0.0}, forces_done(0),
-    reduced_at(-1)
+    sigma_y_wall(0.0), state(nullptr), f_last(nullptr), peak(nullptr), force_here(0.0),
+    elastic_here(0.0), touching_here(0), omega_max(0.0), totals{0.0, 0.0, 0.0, 0.0, 0.0},
+    forces_done(0), reduced_at(-1), near_valid(0)
 {
   parse_wall(narg, arg);
 
@@ -54,7 +56,7 @@ FixWallGranEP::FixWallGranEP(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   create_attribute = 1;
-  maxexchange = NSTATE + 1;
+  maxexchange = NSTATE + NEXTRA;
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -70,6 +72,7 @@ FixWallGranEP::~FixWallGranEP()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(state);
+  memory->destroy(f_last);
   memory->destroy(peak);
 }
 
@@ -97,7 +100,8 @@ void FixWallGranEP::parse_wall(int narg, char **arg)
   const std::string mat = arg[5];
   if (mat == "rigid") {
     if (narg != 6)
-      error->all(FLERR, "Fix wall/gran_ep: a rigid wall takes no material values, got {} after rigid",
+      error->all(FLERR,
+                 "Fix wall/gran_ep: a rigid wall takes no material values, got {} after rigid",
                  narg - 6);
     rigid = 1;
     // zero compliance: the wall's term of 1/E* vanishes; the bead's yield strength rules
@@ -109,7 +113,8 @@ void FixWallGranEP::parse_wall(int narg, char **arg)
   if (!utils::is_double(mat))
     error->all(FLERR, "Fix wall/gran_ep WALLMAT must be rigid or E nu sigma_y, got {}", mat);
   if (narg != 8)
-    error->all(FLERR, "Fix wall/gran_ep: a wall of a material takes 3 values (E nu sigma_y), got {}",
+    error->all(FLERR,
+               "Fix wall/gran_ep: a wall of a material takes 3 values (E nu sigma_y), got {}",
                narg - 5);
   rigid = 0;
   e_wall = parse_number("E", arg[5]);
@@ -118,7 +123,8 @@ void FixWallGranEP::parse_wall(int narg, char **arg)
   if (!(e_wall > 0.0))
     error->all(FLERR, "Fix wall/gran_ep: the wall's Young's modulus E must be > 0, got {}", arg[5]);
   if (!(nu_wall > -1.0 && nu_wall < 0.5))
-    error->all(FLERR, "Fix wall/gran_ep: the wall's Poisson's ratio nu must be in (-1, 0.5), got {}",
+    error->all(FLERR,
+               "Fix wall/gran_ep: the wall's Poisson's ratio nu must be in (-1, 0.5), got {}",
                arg[6]);
   if (!(sigma_y_wall > 0.0))
     error->all(FLERR, "Fix wall/gran_ep: the wall's yield strength sigma_y must be > 0, got {}",
@@ -132,7 +138,8 @@ double FixWallGranEP::parse_number(const char *what, const char *value)
   if (!utils::is_double(value))
     error->all(FLERR, "Fix wall/gran_ep {} must be a number, got {}", what, value);
   const double x = utils::numeric(FLERR, value, false, lmp);
-  if (!std::isfinite(x)) error->all(FLERR, "Fix wall/gran_ep {} must be finite, got {}", what, value);
+  if (!std::isfinite(x))
+    error->all(FLERR, "Fix wall/gran_ep {} must be finite, got {}", what, value);
   return x;
 }
 
@@ -140,7 +147,7 @@ double FixWallGranEP::parse_number(const char *what, const char *value)
 
 int FixWallGranEP::setmask()
 {
-  return FixConst::POST_FORCE;
+  return FixConst::POST_NEIGHBOR | FixConst::POST_FORCE;
 }
 
 /* ----------------------------------------------------------------------
@@ -149,6 +156,7 @@ int FixWallGranEP::setmask()
 
 void FixWallGranEP::init()
 {
+  near_valid = 0;    // a run may start without a neighbour list build (run N pre no)
   if (!atom->radius_flag)
     error->all(FLERR, "Fix wall/gran_ep requires atom attribute radius (use atom_style sphere)");
   auto *pair = dynamic_cast<PairGranEP *>(force->pair_match("gran/ep", 1));
@@ -186,78 +194,115 @@ void FixWallGranEP::setup(int vflag)
   post_force(vflag);
 }
 
+/* ---------------------------------------------------------------------- */
+
+void FixWallGranEP::setup_post_neighbor()
+{
+  post_neighbor();
+}
+
 /* ----------------------------------------------------------------------
-   wall force on every group atom; records advance (not in setup), and each
-   atom's impulse gains dt (F_last + F_now) / 2, what velocity Verlet's two
-   half kicks of this step took from the wall
+   the atoms that can touch the wall before the next build: between builds
+   an atom moves less than skin/2 since the last one (LAMMPS rebuilds the
+   lists before that, check yes), so one a skin away cannot reach the wall
+------------------------------------------------------------------------- */
+
+void FixWallGranEP::post_neighbor()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const double *radius = atom->radius;
+  double **x = atom->x;
+  const double reach = -neighbor->skin;
+  near.clear();
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double alpha = radius[i] - side * (coord - x[i][dim]);
+    if (alpha > reach || f_last[i] != 0.0) near.push_back(i);
+  }
+  near_valid = 1;
+}
+
+/* ----------------------------------------------------------------------
+   wall force on every group atom near the wall; records advance (not in
+   setup), and each atom's impulse gains dt (F_last + F_now) / 2, what
+   velocity Verlet's two half kicks of this step took from the wall
 ------------------------------------------------------------------------- */
 
 void FixWallGranEP::post_force(int /*vflag*/)
 {
+  if (!near_valid) post_neighbor();
   double **x = atom->x;
-  double **f = atom->f;
   const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
-  const int *type = atom->type;
-  const int *mask = atom->mask;
-  const int nlocal = atom->nlocal;
   const bool store = !update->setupflag;    // history is frozen in setup
-  const double half_dt = 0.5 * update->dt;
 
-  double scratch[Record::NSLOT];
-  double fsum = 0.0, esum = 0.0, omega2_max = 0.0;
-  int ntouch = 0;
-
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    double *s = state[i];
-    const double rstar = radius[i];
-    const double alpha = rstar - side * (coord - x[i][dim]);
-    double force = 0.0;
-    if (alpha > 0.0) {
-      if (alpha > rstar)
-        error->one(FLERR,
-                   "Fix wall/gran_ep {}: atom {} overlaps the wall by {:.4g} of its radius, its "
-                   "centre is beyond the wall (placed there, or a time step far too large)",
-                   id, atom->tag[i], alpha / rstar);
-      const ContactLaw &law = laws[type[i]];
-      double energy;
-      double slope_n = 1.5, slope_from = 0.0;    // stiffness ~ n F / (alpha - alpha_R)
-      if (law.elastic() || (s[Record::ALPHA_MAX] == 0.0 && alpha <= law.alpha_y(rstar))) {
-        // Hertz, and no record: as the pair, a contact is remembered once it yields
-        force = law.loading_force(rstar, alpha);
-        energy = 0.4 * force * alpha;
-      } else {
-        double *rec = s;
-        if (!store) {
-          std::memcpy(scratch, s, sizeof(scratch));
-          rec = scratch;
-        }
-        Record::advance(law, rstar, alpha, rec, force, &energy);
-        slope_n = rec[Record::EXPONENT];
-        slope_from = rec[Record::ALPHA_R];
-      }
-      if (force > 0.0) {
-        f[i][dim] -= side * force;
-        fsum += force;
-        esum += energy;
-        ntouch++;
-        if (rmass) {
-          const double omega2 = slope_n * force / (alpha - slope_from) / rmass[i];
-          if (omega2 > omega2_max) omega2_max = omega2;
-        }
-      }
-      if (store && alpha > peak[i]) peak[i] = alpha;
-    }
-    if (store) s[IMPULSE] += half_dt * (s[F_LAST] + force);
-    s[F_LAST] = force;
+  Sums sums;
+  for (const int i : near) {
+    const double alpha = radius[i] - side * (coord - x[i][dim]);
+    // apart now and at the last force computation: nothing to do
+    if (alpha > 0.0 || f_last[i] != 0.0) contact(i, alpha, store, sums);
   }
 
-  force_here = fsum;
-  elastic_here = esum;
-  touching_here = ntouch;
-  omega_max = std::sqrt(omega2_max);
+  if (sums.beyond >= 0) {
+    const int i = sums.beyond;
+    const double ratio = 1.0 - side * (coord - x[i][dim]) / radius[i];
+    error->one(FLERR,
+               "Fix wall/gran_ep {}: atom {} overlaps the wall by {:.4g} of its radius, its "
+               "centre is beyond the wall (placed there, or a time step far too large)",
+               id, atom->tag[i], ratio);
+  }
+
+  force_here = sums.force;
+  elastic_here = sums.energy;
+  touching_here = sums.touching;
+  omega_max = std::sqrt(sums.omega2_max);
   forces_done++;
+}
+
+/* ----------------------------------------------------------------------
+   atom i at overlap alpha, touching now or at the last force computation:
+   its wall force, record, largest overlap and impulse
+------------------------------------------------------------------------- */
+
+void FixWallGranEP::contact(int i, double alpha, bool store, Sums &sums)
+{
+  double *s = state[i];
+  double force = 0.0;
+  if (alpha > 0.0) {
+    const double rstar = atom->radius[i];
+    if (alpha > rstar && sums.beyond < 0) sums.beyond = i;
+    const ContactLaw &law = laws[atom->type[i]];
+    double energy;
+    double slope_n = 1.5, slope_from = 0.0;    // stiffness ~ n F / (alpha - alpha_R)
+    if (law.elastic() || (s[Record::ALPHA_MAX] == 0.0 && alpha <= law.alpha_y(rstar))) {
+      // Hertz, and no record: as the pair, a contact is remembered once it yields
+      force = law.loading_force(rstar, alpha);
+      energy = 0.4 * force * alpha;
+    } else {
+      double scratch[Record::NSLOT];
+      double *rec = s;
+      if (!store) {
+        std::memcpy(scratch, s, sizeof(scratch));
+        rec = scratch;
+      }
+      Record::advance(law, rstar, alpha, rec, force, &energy);
+      slope_n = rec[Record::EXPONENT];
+      slope_from = rec[Record::ALPHA_R];
+    }
+    if (force > 0.0) {
+      atom->f[i][dim] -= side * force;
+      sums.force += force;
+      sums.energy += energy;
+      sums.touching++;
+      if (atom->rmass) {
+        const double omega2 = slope_n * force / (alpha - slope_from) / atom->rmass[i];
+        if (omega2 > sums.omega2_max) sums.omega2_max = omega2;
+      }
+    }
+    if (store && alpha > peak[i]) peak[i] = alpha;
+  }
+  if (store) s[IMPULSE] += 0.5 * update->dt * (f_last[i] + force);
+  f_last[i] = force;
 }
 
 /* ----------------------------------------------------------------------
@@ -339,6 +384,7 @@ void FixWallGranEP::restart(char *buf)
 void FixWallGranEP::grow_arrays(int nmax)
 {
   memory->grow(state, nmax, NSTATE, "wall/gran_ep:state");
+  memory->grow(f_last, nmax, "wall/gran_ep:f_last");
   memory->grow(peak, nmax, "wall/gran_ep:peak");
   vector_atom = peak;
 }
@@ -348,6 +394,7 @@ void FixWallGranEP::grow_arrays(int nmax)
 void FixWallGranEP::copy_arrays(int i, int j, int /*delflag*/)
 {
   std::memcpy(state[j], state[i], sizeof(double) * NSTATE);
+  f_last[j] = f_last[i];
   peak[j] = peak[i];
 }
 
@@ -356,7 +403,7 @@ void FixWallGranEP::copy_arrays(int i, int j, int /*delflag*/)
 void FixWallGranEP::set_arrays(int i)
 {
   for (int s = 0; s < NSTATE; s++) state[i][s] = 0.0;
-  peak[i] = 0.0;
+  f_last[i] = peak[i] = 0.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -366,8 +413,9 @@ void FixWallGranEP::set_arrays(int i)
 int FixWallGranEP::pack_exchange(int i, double *buf)
 {
   std::memcpy(buf, state[i], sizeof(double) * NSTATE);
-  buf[NSTATE] = peak[i];
-  return NSTATE + 1;
+  buf[NSTATE + X_F_LAST] = f_last[i];
+  buf[NSTATE + X_PEAK] = peak[i];
+  return NSTATE + NEXTRA;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -375,21 +423,24 @@ int FixWallGranEP::pack_exchange(int i, double *buf)
 int FixWallGranEP::unpack_exchange(int nlocal, double *buf)
 {
   std::memcpy(state[nlocal], buf, sizeof(double) * NSTATE);
-  peak[nlocal] = buf[NSTATE];
-  return NSTATE + 1;
+  f_last[nlocal] = buf[NSTATE + X_F_LAST];
+  peak[nlocal] = buf[NSTATE + X_PEAK];
+  return NSTATE + NEXTRA;
 }
 
 /* ----------------------------------------------------------------------
-   restart: length of this block, record size, the state, the largest overlap
+   restart: length of this block, record size, the state, the last force and
+   the largest overlap
 ------------------------------------------------------------------------- */
 
 int FixWallGranEP::pack_restart(int i, double *buf)
 {
-  buf[R_LENGTH] = R_HEADER + NSTATE + 1;
+  buf[R_LENGTH] = R_HEADER + NSTATE + NEXTRA;
   buf[R_NSLOT] = Record::NSLOT;
   std::memcpy(buf + R_HEADER, state[i], sizeof(double) * NSTATE);
-  buf[R_HEADER + NSTATE] = peak[i];
-  return R_HEADER + NSTATE + 1;
+  buf[R_HEADER + NSTATE + X_F_LAST] = f_last[i];
+  buf[R_HEADER + NSTATE + X_PEAK] = peak[i];
+  return R_HEADER + NSTATE + NEXTRA;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -406,26 +457,27 @@ void FixWallGranEP::unpack_restart(int nlocal, int nth)
                "this build uses {}; rerun from the input script",
                id, static_cast<int>(block[R_NSLOT]), static_cast<int>(Record::NSLOT));
   std::memcpy(state[nlocal], block + R_HEADER, sizeof(double) * NSTATE);
-  peak[nlocal] = block[R_HEADER + NSTATE];
+  f_last[nlocal] = block[R_HEADER + NSTATE + X_F_LAST];
+  peak[nlocal] = block[R_HEADER + NSTATE + X_PEAK];
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixWallGranEP::size_restart(int /*i*/)
 {
-  return R_HEADER + NSTATE + 1;
+  return R_HEADER + NSTATE + NEXTRA;
 }
 
 /* ---------------------------------------------------------------------- */
 
 int FixWallGranEP::maxsize_restart()
 {
-  return R_HEADER + NSTATE + 1;
+  return R_HEADER + NSTATE + NEXTRA;
 }
 
 /* ---------------------------------------------------------------------- */
 
 double FixWallGranEP::memory_usage()
 {
-  return static_cast<double>(atom->nmax) * sizeof(double) * (NSTATE + 1);
+  return static_cast<double>(atom->nmax) * sizeof(double) * (NSTATE + NEXTRA);
 }
