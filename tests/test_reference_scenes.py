@@ -414,3 +414,41 @@ def test_hertz_steel_brass_dimer_chain_against_lammps(lammps_factory: Callable[.
     err = np.abs(lmp_peaks[settled] / ref.peak_forces()[settled] - 1.0)
     assert err.max() < 1e-6
     assert relative_difference(np.r_[vx[n], vx[:n]], ref.v[-1], scale=v) < 1e-6
+
+
+def test_pag_chain_against_rigid_wall_against_lammps(lammps_factory: Callable[..., Any],
+                                                     tmp_path: Path) -> None:
+    """A 10-bead brass pag chain hit by the paper's pulse (20 kN, 10 us) and closed by a rigid
+    wall just touching bead 10 (inputs/chain.in ``-var wall rigid``: fix wall/gran_ep at the
+    neighbours' gap), dt = 5 ns, 400 us, against the reference with ``Wall()``: the peak force of
+    every contact whose peak is final and yielded, the wall's peak force (from bead 10's
+    largest wall overlap, fix wall/gran_ep's per-atom output) and the wall's impulse.
+
+    Measured: bead peaks within 1.3e-6, the wall's peak 2.5e-7 and its impulse 5.6e-7 (velocity
+    Verlet's O(dt^2) error and the printed law's O(dt) error at its force jumps, larger here
+    than on the striker chain for the 20 kN pulse's deeper yielding); 1e-5 bounds them all (the
+    issue asks 1e-4)."""
+    n, t_end, dt = 10, 400e-6, 5e-9
+    lmp = lammps_factory(N=n, model="pag", wall="rigid", dt=dt, t_end=t_end, dump_every=20,
+                         thermo_every=1000, out=str(tmp_path))
+    lmp.file(str(INPUTS / "chain.in"))
+    order = np.argsort(lmp.numpy.extract_atom("id"))
+    wall_alpha = float(np.asarray(lmp.numpy.extract_fix("wall", 1, 1))[order][n - 1])
+    impulse = lmp.extract_fix("wall", 0, 1, 1)
+    model = ChainModel.from_beads([R] * n, "brass", "pag", wall=Wall(), P=20e3, T=10e-6)
+    ref = solve_chain(model, t_end, rtol=1e-11)
+    beads = model.bead_contacts
+    last, settled = final_alpha_max(tmp_path / "contacts.dump",
+                                    ContactIndex(model.contact_pairs()[beads]), dt, t_end)
+    law = model.contact_law(0)
+    lmp_peaks = np.array([peak_force(law, float(r), float(a))
+                          for r, a in zip(model.rstar[beads], last, strict=True)])
+    compared = settled & (last > law.alpha_y(float(model.rstar[0])))
+    assert compared.sum() >= 8
+    err = np.abs(lmp_peaks[compared] / ref.peak_forces()[beads][compared] - 1.0)
+    assert err.max() < 1e-5
+    wall_law = model.contact_law(model.n_contacts - 1)
+    assert wall_alpha > wall_law.alpha_y(R)                # the wall's contact yielded
+    wall_peak = peak_force(wall_law, R, wall_alpha)
+    assert wall_peak == pytest.approx(ref.wall_peak_force(), rel=1e-5)
+    assert impulse == pytest.approx(ref.wall_impulse(), rel=1e-5)
