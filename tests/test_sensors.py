@@ -217,3 +217,27 @@ def test_packing_sensors_resumed(tmp_path: Path) -> None:
     whole = (tmp_path / "whole" / "sensors.csv").read_bytes()
     assert (copy / "sensors.csv").read_bytes() == whole
     assert len(whole.splitlines()) == scene.steps // EVERY + 2
+
+
+def test_chain_end_sensor_against_a_wall(tmp_path: Path, lammps_factory: Callable[..., Any]
+                                         ) -> None:
+    """Against a wall, bead N's second face carries the wall's force: its sensor reads
+    (F_(N-1,N) + F_wall) / 2. Independently of the contact samples: bead N's net force is
+    fx_N = F_(N-1,N) - F_wall, so the sensor is fx_N / 2 + F_wall; fx from a per-atom dump of
+    the same run in-process (12 digits), F_wall from its wall samples: 1e-10 of the peak."""
+    out = tmp_path / "cli"
+    assert main(["chain", "--beads", "6", "--t-end", "150e-6", "--sample-every", str(EVERY),
+                 "--wall", "rigid", "--sensors", "6", "--out", str(out)]) == 0
+    scene = ChainScene.from_dict(json.loads((out / "summary.json").read_text())["scene"])
+    _, rows = read_sensors(out / "sensors.csv")
+    work = tmp_path / "again"
+    work.mkdir()
+    lmp = lammps_factory(**scene.variables(str(work)), atoms_every=EVERY)
+    lmp.file(str(INPUTS / "chain.in"))
+    fx = atom_frames(work / "atoms.dump", ("fx",))
+    wall = np.loadtxt(work / "wall.dat", comments="#", ndmin=2)
+    assert [int(s) for s in wall[:, 0]] == sorted(fx)
+    net = np.array([fx[s][5, 1] for s in sorted(fx)])
+    peak = rows[:, 1].max()
+    assert wall[:, 2].max() > 0.5 * peak            # the wall carried the end bead's load
+    np.testing.assert_allclose(rows[:, 1], net / 2 + wall[:, 2], rtol=0, atol=1e-10 * peak)

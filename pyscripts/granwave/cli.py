@@ -577,6 +577,12 @@ def _packing(args: argparse.Namespace) -> int:
 
     dump = args.out / "lammps" / "atoms.dump" if scene.atoms_every > 0 else None
     figures = write_figures(result, args.out, dump)
+    if args.sensors:
+        from granwave.core.sensors import read_sensors  # noqa: PLC0415
+        from granwave.figures.traces import sensor_traces  # noqa: PLC0415
+
+        figures.append(sensor_traces(*read_sensors(args.out / "sensors.csv"),
+                                     args.out / "sensors.png"))
     print(f"  wrote the figures: {', '.join(f.name for f in figures)}")
     return 0
 
@@ -650,9 +656,9 @@ def _chain(args: argparse.Namespace) -> int:
     write_tables(result, args.out)    # atoms.csv, contacts.csv: the packing's columns
     if result.wall is not None:
         result.wall.write_csv(args.out / "wall.csv")
+    readings = sensor_forces(result, sensors) if sensors else None
     if sensors:
-        write_sensors(args.out / "sensors.csv", result.times, sensor_columns(sensors),
-                      sensor_forces(result, sensors))
+        write_sensors(args.out / "sensors.csv", result.times, sensor_columns(sensors), readings)
     steps = round(result.thermo["Step"][-1])    # scene.steps, or what an adaptive run took
     print(f"granwave chain: {scene.n_beads} beads, {steps} steps in {wall:.1f} s; the wave "
           f"reached {summary['contacts_reached']} contacts; work {summary['work_J']:.4g} J, "
@@ -664,9 +670,17 @@ def _chain(args: argparse.Namespace) -> int:
 
         runs = {f"{scene.model}": result}
         contacts = [c for c in args.contacts if c < scene.n_beads]
-        for f in (figures.force_history(runs, contacts, args.out / "force_history.png"),
-                  figures.force_map(runs, args.out / "force_map.png"),
-                  figures.peak_decay(runs, args.out / "peak_force.png")):
+        from granwave.figures import traces
+
+        written = [figures.force_history(runs, contacts, args.out / "force_history.png"),
+                   figures.force_map(runs, args.out / "force_map.png"),
+                   figures.peak_decay(runs, args.out / "peak_force.png")]
+        if result.wall is not None:
+            written.append(traces.wall_force(result.wall, args.out / "wall_force.png"))
+        if sensors:
+            written.append(traces.sensor_traces(result.times, sensor_columns(sensors), readings,
+                                                args.out / "sensors.png"))
+        for f in written:
             print(f"  wrote {f}")
     return 0
 

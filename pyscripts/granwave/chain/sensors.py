@@ -3,9 +3,10 @@
 A bead cut in half with a disc between the halves: each half (mass m/2) moves with the bead,
 so the disc carries S = (F_left + F_right) / 2, the mean of the bead's two contact forces
 (compressive, >= 0). The bead's net force, F_left - F_right = m a, is what an accelerometer
-would read instead. Bead N's free face carries no force: its sensor reads F_(N-1,N) / 2, as the
-disc of a real end bead would. Bead 1 is refused: its loaded face carries the pulse (not a
-contact force) or the striker's contact, which the per-contact history does not hold.
+would read instead. Bead N's free face carries no force: its sensor reads F_(N-1,N) / 2, as
+the disc of a real end bead would; against a wall, its second face carries the wall's force.
+Bead 1 is refused: its loaded face carries the pulse (not a contact force) or the striker's
+contact, which the per-contact history does not hold.
 """
 
 from __future__ import annotations
@@ -47,7 +48,8 @@ def sensor_columns(ids: Sequence[int]) -> list[str]:
 
 def sensor_forces(result: ChainResult, ids: Sequence[int]) -> NDArray[np.float64]:
     """Each sensor bead's reading at every sample (N), shape (samples, len(ids)): the mean of
-    the forces of contacts (k-1, k) and (k, k+1), 0 for bead N's free side.
+    the forces of contacts (k-1, k) and (k, k+1); for bead N, the wall's force (sampled with
+    them) or 0 for a free end.
 
     Raises
     ------
@@ -64,6 +66,9 @@ def sensor_forces(result: ChainResult, ids: Sequence[int]) -> NDArray[np.float64
         if min(k - 1, n - 2) >= window:
             raise ValueError(f"bead {k}'s contacts are outside the kept window of {window} "
                              "contacts: run with a window reaching it")
-        right = result.forces[:, k - 1] if k < n else 0.0
+        if k < n:
+            right = result.forces[:, k - 1]
+        else:
+            right = 0.0 if result.wall is None else result.wall.force
         out[:, col] = 0.5 * (result.forces[:, k - 2] + right)
     return out

@@ -83,6 +83,14 @@ def wall_variables(wall: Wall) -> dict[str, str]:
             "sigma_y_w": repr(wall.sigma_y)}
 
 
+def wall_energy(thermo: dict[str, list[float]]) -> NDArray[np.float64]:
+    """The energy a wall's contacts store and dissipated by each thermo line (J; zeros without
+    a wall): the wall's part of the energy balance ``v_balance``."""
+    if IMPULSE not in thermo:
+        return np.zeros(len(thermo["Time"]))
+    return np.asarray(thermo[STORED], dtype=float) + np.asarray(thermo[DISSIPATED], dtype=float)
+
+
 @dataclass(frozen=True)
 class WallRecord:
     """What a run measured at its wall.

@@ -11,6 +11,7 @@ import numpy as np
 from matplotlib.colors import LogNorm
 
 from granwave.chain.results import ChainResult
+from granwave.core.wall import wall_energy
 from granwave.figures.common import save
 
 
@@ -56,12 +57,16 @@ def peak_decay(results: dict[str, ChainResult], path: Path, loglog: bool = False
 
 
 def energy_budget(run: ChainResult, path: Path, title: str = "Energy budget") -> Path:
-    """Kinetic, elastic and dissipated energy and the pulse's work against time."""
+    """Kinetic, elastic and dissipated energy, the load's work and, with a wall, what its
+    contact stores and dissipated, against time."""
     fig, ax = plt.subplots(figsize=(6, 4))
     t = np.asarray(run.thermo["Time"]) * 1e6
+    work = "striker's initial kinetic energy" if run.scene.striker else "work of the pulse"
     for key, label in [("c_ke", "kinetic"), ("PotEng", "elastic (pe)"),
-                       ("v_dissipated", "dissipated"), ("v_work", "work of the pulse")]:
+                       ("v_dissipated", "dissipated"), ("v_work", work)]:
         ax.plot(t, run.thermo[key], label=label)
+    if run.wall is not None:
+        ax.plot(t, wall_energy(run.thermo), label="at the wall (stored + dissipated)")
     ax.set(xlabel="time (us)", ylabel="energy (J)", title=title)
     ax.legend()
     return save(fig, path)

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from granwave.figures import common
 from granwave.figures.common import save
+from granwave.figures.traces import wall_force
 from granwave.packing.analysis import (
     ContactMap,
     EnergyBalance,
@@ -130,10 +131,14 @@ def energy_budget(e: EnergyBalance, path: Path) -> Path:
     """Kinetic, elastic and dissipated energy, the work of the load and their balance."""
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     t = e.time * 1e6
-    for values, label in [(e.kinetic, "kinetic"), (e.potential, "elastic (pe)"),
-                          (e.dissipated, "dissipated"), (e.work, "work of the load"),
-                          (e.kinetic + e.potential + e.dissipated, "kinetic + pe + dissipated")]:
-        ax.plot(t, values, "--" if label.startswith("kinetic +") else "-", label=label)
+    lines = [(e.kinetic, "kinetic"), (e.potential, "elastic (pe)"),
+             (e.dissipated, "dissipated"), (e.work, "work of the load")]
+    total, what = e.kinetic + e.potential + e.dissipated, "kinetic + pe + dissipated"
+    if np.any(e.wall != 0.0):
+        lines.append((e.wall, "at the wall (stored + dissipated)"))
+        total, what = total + e.wall, what + " + wall"
+    for values, label in [*lines, (total, what)]:
+        ax.plot(t, values, "--" if label == what else "-", label=label)
     ax.set(xlabel="time (us)", ylabel="energy (J)",
            title=f"Energy balance (closure {e.closure:.1e} of the work)")
     ax.legend(fontsize=8)
@@ -205,8 +210,9 @@ def write_figures(result: PackingResult, out: str | Path, atoms_dump: str | Path
     """Every figure of one run, into ``out``.
 
     Always: ``contact_network.png``, ``dissipation_map.png``, ``peak_force.png``,
-    ``front.png``, ``energy.png``. With a per-atom dump (``atoms_dump``, e.g. ``lammps/atoms.dump``
-    of a run with ``atoms_every`` > 0) also ``snapshots.png`` (``snapshots`` times) and, with
+    ``front.png``, ``energy.png``; with a wall ``wall_force.png``. With a per-atom dump
+    (``atoms_dump``, e.g. ``lammps/atoms.dump`` of a run with ``atoms_every`` > 0) also
+    ``snapshots.png`` (``snapshots`` times) and, with
     Pillow installed and ``gif``, ``wave.gif``; the front figure then also shows the farthest
     moving bead by direction. Without a contact between beads that carried force (e.g. a
     striker on two beads that part), only ``energy.png``, with a warning.
@@ -221,6 +227,8 @@ def write_figures(result: PackingResult, out: str | Path, atoms_dump: str | Path
                dissipation_map(cmap, out / "dissipation_map.png"),
                peak_force_by_direction(cmap, out / "peak_force.png"),
                energy_budget(energy_balance(result), out / "energy.png")]
+    if result.wall is not None:
+        written.append(wall_force(result.wall, out / "wall_force.png"))
     if atoms_dump is None or not Path(atoms_dump).is_file():
         written.append(front_by_direction(cmap, scene.t_end, out / "front.png"))
         return written

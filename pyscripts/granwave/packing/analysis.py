@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from granwave.core.wall import wall_energy
 from granwave.packing.results import Loaded, PackingResult
 
 FloatArray = NDArray[np.float64]
@@ -293,8 +294,9 @@ def front_speeds(cmap: ContactMap, t_end: float, centres: Sequence[float] = DIRE
 class EnergyBalance:
     """The energy budget of a run, from its thermo (J against s).
 
-    ``closure`` is the largest |kinetic + potential + dissipated - work| over the run, divided
-    by the final work.
+    ``closure`` is the largest |kinetic + potential + dissipated + wall - work| over the run,
+    divided by the final work; ``wall`` is the energy a wall's contacts store and dissipated
+    (zero without a wall).
     """
 
     time: FloatArray
@@ -304,13 +306,15 @@ class EnergyBalance:
     work: FloatArray
     balance: FloatArray
     closure: float
+    wall: FloatArray
 
 
 def energy_balance(result: PackingResult) -> EnergyBalance:
     """The energy budget of ``result``."""
     th = {k: np.asarray(v, dtype=float) for k, v in result.thermo.items()}
     return EnergyBalance(th["Time"], th["c_ke"], th["PotEng"], th["v_dissipated"],
-                         th["v_work"], th["v_balance"], result.energy_closure())
+                         th["v_work"], th["v_balance"], result.energy_closure(),
+                         wall_energy(result.thermo))
 
 
 def summary(result: PackingResult, centres: Sequence[float] = DIRECTIONS,
