@@ -471,6 +471,7 @@ def test_bead_from_afar(lammps_factory: Factory) -> None:
     v, gap = 10.0, 3e-3  # the skin of two_bead.in is 0.1 R = 0.48 mm
     lmp = wall_run(lammps_factory, t_end=5e-9, model="hertz", v=v, dt=5e-9)
     lmp.command(f"set atom 1 x {-gap}")
+    lmp.command("run 0 post no")  # the wall force of the 1-step run is forgotten: apart now
     lmp.command("run 80000 post no")
     delta = (15.0 * MASS * v * v / (16.0 * ESTAR_RIGID * math.sqrt(R))) ** 0.4
     # 5 ns steps in a 21 us contact: (dt/t_c)^2 ~ 6e-8
