@@ -478,3 +478,28 @@ def test_bead_from_afar(lammps_factory: Factory) -> None:
     assert peak_overlap(lmp) == pytest.approx(delta, rel=1e-4)
     assert float(lmp.numpy.extract_atom("v")[0, 0]) == pytest.approx(-v, rel=1e-6)
     assert lmp.get_thermo("nbuild") >= 6  # each skin/2 of travel triggers a build
+
+
+def test_pair_and_wall_together(lammps_factory: Factory) -> None:
+    """Bead 1 hits bead 2, which rests against a rigid wall (two_bead.in's collision with a
+    wall added): ke + pe + c_pair[1] + f_wall[3] + f_wall[4] stays the initial kinetic energy
+    and f_wall[2] is minus the two beads' momentum change, at every sample."""
+    v = 1.0
+    lmp = lammps_factory(model="pag", v=v, dt=1e-9, t_end=1e-9, thermo_every=10**7)
+    lmp.file(str(INPUTS / "two_bead.in"))
+    lmp.command(f"fix wall all wall/gran_ep xhi {3 * R} rigid")  # touches bead 2 at x = 2R
+    ke0, p0 = 0.5 * MASS * v * v, MASS * v
+    worst_e = worst_p = 0.0
+    for _ in range(150):
+        lmp.command("run 1000 post no")
+        total = (lmp.extract_compute("ke", 0, 0) + lmp.get_thermo("pe")
+                 + lmp.numpy.extract_compute("pair", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)[0]
+                 + wall_vector(lmp, DISSIPATED) + wall_vector(lmp, ELASTIC))
+        worst_e = max(worst_e, abs(total - ke0) / ke0)
+        p = MASS * float(lmp.numpy.extract_atom("v")[:, 0].sum())
+        worst_p = max(worst_p, abs(wall_vector(lmp, IMPULSE) - (p0 - p)) / p0)
+    assert wall_vector(lmp, DISSIPATED) > 0.0 and wall_vector(lmp, TOUCHING) == 0.0
+    # Verlet's energy error at 1 ns (as in test_impulse_and_energy; measured 5e-9), and
+    # round-off (measured 1.3e-14)
+    assert worst_e < 1e-6
+    assert worst_p < 1e-12
