@@ -157,6 +157,14 @@ int FixWallGranEP::setmask()
 void FixWallGranEP::init()
 {
   near_valid = 0;    // a run may start without a neighbour list build (run N pre no)
+  if (update->whichflag == 2)
+    error->all(FLERR,
+               "Fix wall/gran_ep {} does not take part in energy minimisation; unfix it before "
+               "minimize",
+               id);
+  if (strcmp(update->integrate_style, "verlet") != 0)
+    error->all(FLERR, "Fix wall/gran_ep supports run_style verlet only, not {}",
+               update->integrate_style);
   if (!atom->radius_flag)
     error->all(FLERR, "Fix wall/gran_ep requires atom attribute radius (use atom_style sphere)");
   auto *pair = dynamic_cast<PairGranEP *>(force->pair_match("gran/ep", 1));

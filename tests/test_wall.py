@@ -359,6 +359,7 @@ def test_bad_wall_is_refused_by_name(lammps_factory: Factory, wall: str, message
          "requires pair_style gran/ep .* got pair style zero"),
         ([*PAIR, "fix adapt all dt/gran_ep 10 0.05", "fix wall all wall/gran_ep xhi 0.01 rigid"],
          "must be defined after fix wall/gran_ep wall"),
+        ([*PAIR, "run_style respa 2 2"], "supports run_style verlet only, not respa"),
     ],
 )
 def test_bad_setting_is_refused_at_run(lammps_factory: Factory, setup: list[str],
@@ -503,3 +504,10 @@ def test_pair_and_wall_together(lammps_factory: Factory) -> None:
     # round-off (measured 1.3e-14)
     assert worst_e < 1e-6
     assert worst_p < 1e-12
+
+
+def test_minimize_is_refused(lammps_factory: Factory) -> None:
+    lmp = lammps_factory()
+    lmp.commands_list(BASE + PAIR + ["fix wall all wall/gran_ep xhi 0.01 rigid"])
+    with pytest.raises(Exception, match="does not take part in energy minimisation"):
+        lmp.command("minimize 0 0 10 10")
