@@ -359,6 +359,7 @@ def test_bad_wall_is_refused_by_name(lammps_factory: Factory, wall: str, message
          "requires pair_style gran/ep .* got pair style zero"),
         ([*PAIR, "fix adapt all dt/gran_ep 10 0.05", "fix wall all wall/gran_ep xhi 0.01 rigid"],
          "must be defined after fix wall/gran_ep wall"),
+        ([*PAIR, "run_style respa 2 2"], "supports run_style verlet only, not respa"),
     ],
 )
 def test_bad_setting_is_refused_at_run(lammps_factory: Factory, setup: list[str],
@@ -471,9 +472,42 @@ def test_bead_from_afar(lammps_factory: Factory) -> None:
     v, gap = 10.0, 3e-3  # the skin of two_bead.in is 0.1 R = 0.48 mm
     lmp = wall_run(lammps_factory, t_end=5e-9, model="hertz", v=v, dt=5e-9)
     lmp.command(f"set atom 1 x {-gap}")
+    lmp.command("run 0 post no")  # the wall force of the 1-step run is forgotten: apart now
     lmp.command("run 80000 post no")
     delta = (15.0 * MASS * v * v / (16.0 * ESTAR_RIGID * math.sqrt(R))) ** 0.4
     # 5 ns steps in a 21 us contact: (dt/t_c)^2 ~ 6e-8
     assert peak_overlap(lmp) == pytest.approx(delta, rel=1e-4)
     assert float(lmp.numpy.extract_atom("v")[0, 0]) == pytest.approx(-v, rel=1e-6)
     assert lmp.get_thermo("nbuild") >= 6  # each skin/2 of travel triggers a build
+
+
+def test_pair_and_wall_together(lammps_factory: Factory) -> None:
+    """Bead 1 hits bead 2, which rests against a rigid wall (two_bead.in's collision with a
+    wall added): ke + pe + c_pair[1] + f_wall[3] + f_wall[4] stays the initial kinetic energy
+    and f_wall[2] is minus the two beads' momentum change, at every sample."""
+    v = 1.0
+    lmp = lammps_factory(model="pag", v=v, dt=1e-9, t_end=1e-9, thermo_every=10**7)
+    lmp.file(str(INPUTS / "two_bead.in"))
+    lmp.command(f"fix wall all wall/gran_ep xhi {3 * R} rigid")  # touches bead 2 at x = 2R
+    ke0, p0 = 0.5 * MASS * v * v, MASS * v
+    worst_e = worst_p = 0.0
+    for _ in range(150):
+        lmp.command("run 1000 post no")
+        total = (lmp.extract_compute("ke", 0, 0) + lmp.get_thermo("pe")
+                 + lmp.numpy.extract_compute("pair", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)[0]
+                 + wall_vector(lmp, DISSIPATED) + wall_vector(lmp, ELASTIC))
+        worst_e = max(worst_e, abs(total - ke0) / ke0)
+        p = MASS * float(lmp.numpy.extract_atom("v")[:, 0].sum())
+        worst_p = max(worst_p, abs(wall_vector(lmp, IMPULSE) - (p0 - p)) / p0)
+    assert wall_vector(lmp, DISSIPATED) > 0.0 and wall_vector(lmp, TOUCHING) == 0.0
+    # Verlet's energy error at 1 ns (as in test_impulse_and_energy; measured 5e-9), and
+    # round-off (measured 1.3e-14)
+    assert worst_e < 1e-6
+    assert worst_p < 1e-12
+
+
+def test_minimize_is_refused(lammps_factory: Factory) -> None:
+    lmp = lammps_factory()
+    lmp.commands_list(BASE + PAIR + ["fix wall all wall/gran_ep xhi 0.01 rigid"])
+    with pytest.raises(Exception, match="does not take part in energy minimisation"):
+        lmp.command("minimize 0 0 10 10")
