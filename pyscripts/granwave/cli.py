@@ -69,6 +69,21 @@ class UsageError(Exception):
     """Bad input found after parsing (exit status 2, like argparse's own errors)."""
 
 
+class _Recorded(argparse.Action):
+    """Store the value and record that the option was given (``args.given``), for options
+    that another one replaces (``--beads-file`` replaces ``--beads``, ``--radius``, ...)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
+        setattr(namespace, self.dest, values)
+        namespace.given = [*getattr(namespace, "given", []), self.option_strings[0]]
+
+
+# what --beads-file replaces: the count, radius and material of uniform beads
+BEADS_FILE_REPLACES = ("--beads", "--radius", "--material", "--E", "--nu", "--sigma-y",
+                       "--density")
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -126,16 +141,17 @@ def _add_material_options(p: argparse.ArgumentParser) -> None:
                              "docs/materials.md the sources) and radius; --E, --nu, --sigma-y "
                              "and --density override that property of the named material")
     g.add_argument("--material", metavar="NAME", type=_material_name, default=DEFAULT_MATERIAL,
-                   help="bead material")
-    g.add_argument("--E", metavar="PA", type=_finite_positive, default=None,
+                   action=_Recorded, help="bead material")
+    g.add_argument("--E", metavar="PA", type=_finite_positive, default=None, action=_Recorded,
                    help="Young's modulus (Pa)")
-    g.add_argument("--nu", metavar="X", type=_poisson, default=None, help="Poisson's ratio")
+    g.add_argument("--nu", metavar="X", type=_poisson, default=None, action=_Recorded,
+                   help="Poisson's ratio")
     g.add_argument("--sigma-y", metavar="PA", type=_finite_positive, default=None,
-                   help="yield strength (Pa)")
+                   action=_Recorded, help="yield strength (Pa)")
     g.add_argument("--density", metavar="KG/M3", type=_finite_positive, default=None,
-                   help="density (kg/m^3)")
+                   action=_Recorded, help="density (kg/m^3)")
     g.add_argument("--radius", metavar="M", type=_finite_positive, default=DEFAULT_RADIUS,
-                   help="bead radius (m; a random packing's mean radius)")
+                   action=_Recorded, help="bead radius (m; a random packing's mean radius)")
 
 
 def _add_striker_body(g: Any, default_radius: str) -> None:
@@ -246,7 +262,8 @@ def _add_scene_options(p: argparse.ArgumentParser, step: Any = None) -> None:
     then has no default (None), so that a ``--dt`` given is never taken for the default."""
     from granwave.core.timestep import DEFAULT_TIMESTEP  # noqa: PLC0415
 
-    p.add_argument("--beads", type=_positive_int, default=100, help="beads in the chain")
+    p.add_argument("--beads", type=_positive_int, default=100, action=_Recorded,
+                   help="beads in the chain")
     _add_law_options(p)
     if step is None:
         p.add_argument("--dt", type=_positive_float, default=DEFAULT_TIMESTEP,
@@ -332,6 +349,11 @@ def _parser() -> argparse.ArgumentParser:
                           "column bead_ID, N)")
     _add_checkpoint_options(p)
     _add_material_options(p)
+    p.add_argument("--beads-file", metavar="FILE", type=Path, default=None,
+                   help="beads of more than one kind: a CSV file with a header and one row "
+                        "per bead from bead 1 (the loaded end), columns radius,material or "
+                        "radius,E,nu,sigma_y,density (docs/materials.md); it replaces "
+                        "--beads, --radius, --material, --E, --nu, --sigma-y and --density")
 
     p = sub.add_parser("sweep", formatter_class=_Formatter,
                        help="run the paper's Table 1 loads (resumable)",
@@ -463,6 +485,10 @@ def _add_packing_parser(sub: Any) -> None:
     _add_sensor_option(p, "the net force m a on each bead (columns fx_ID,fy_ID, N)")
     _add_checkpoint_options(p)
     _add_material_options(p)
+    p.add_argument("--materials", metavar="FILE", type=Path, default=None,
+                   help="beads of other materials: a CSV file with a header and one row per "
+                        "bead, columns id,material or id,E,nu,sigma_y,density (IDs as in "
+                        "atoms.csv; docs/packing.md); the other beads keep --material")
 
 
 def _mpi_world() -> Any:
@@ -516,6 +542,10 @@ def _packing(args: argparse.Namespace) -> int:
                          "step it prints as --dt)")
     striker = _striker_body(args)
     try:
+        from granwave.core.beads import read_materials  # noqa: PLC0415
+
+        materials = (None if args.materials is None
+                     else tuple(read_materials(args.materials).items()))
         scene = PackingScene(
             lattice=args.lattice, across=args.across, rows=args.rows,
             periodic_across=args.periodic_across, polydispersity=args.polydispersity,
@@ -524,7 +554,8 @@ def _packing(args: argparse.Namespace) -> int:
             model=args.model, pag_form=args.pag_form, dt=args.dt,
             target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,
             atoms_every=args.atoms_every, adaptive=args.adaptive,
-            radius=args.radius, material=_bead_material(args), **striker)
+            radius=args.radius, material=_bead_material(args), materials=materials,
+            **striker)
         from granwave.packing.sensors import check_packing_sensors  # noqa: PLC0415
 
         check_packing_sensors(args.sensors or [], scene.grains)
@@ -589,11 +620,10 @@ def _chain(args: argparse.Namespace) -> int:
     if args.calibrate and args.adaptive:
         raise UsageError("--calibrate measures a fixed step: it cannot be used with --adaptive")
     try:
-        scene = ChainScene(n_beads=args.beads, model=args.model, pag_form=args.pag_form,
+        scene = ChainScene(model=args.model, pag_form=args.pag_form,
                            dt=args.dt, target_error=None if args.calibrate else args.target_error,
                            t_end=args.t_end, sample_every=args.sample_every, T=args.T,
-                           adaptive=args.adaptive, radius=args.radius,
-                           material=_bead_material(args), **load)
+                           adaptive=args.adaptive, **_chain_beads(args), **load)
         if args.calibrate:
             scene = _calibrated("chain", calibrated_scene, scene, args.target_error)
         assert scene.dt is not None
@@ -644,6 +674,20 @@ def _chain(args: argparse.Namespace) -> int:
                   figures.peak_decay(runs, args.out / "peak_force.png")):
             print(f"  wrote {f}")
     return 0
+
+
+def _chain_beads(args: argparse.Namespace) -> dict[str, Any]:
+    """ChainScene's beads: from --beads-file (read before any work; the options it replaces
+    are refused by name), or --beads, --radius and the material options."""
+    from granwave.core.beads import read_beads  # noqa: PLC0415
+
+    if args.beads_file is None:
+        return {"n_beads": args.beads, "radius": args.radius, "material": _bead_material(args)}
+    given = [o for o in BEADS_FILE_REPLACES if o in getattr(args, "given", [])]
+    if given:
+        raise UsageError(f"--beads-file {args.beads_file} given with {', '.join(given)}: the "
+                         "file gives every bead's radius and material (leave those out)")
+    return {"beads": read_beads(args.beads_file)}
 
 
 def _materials(_args: argparse.Namespace) -> int:

@@ -13,6 +13,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from granwave.chain.data import write_chain_data
 from granwave.chain.results import ChainResult, contact_positions
 from granwave.chain.scene import ChainScene
 from granwave.core.alerts import PulseStepsWarning
@@ -68,6 +69,8 @@ def run_scene(
         raise ValueError("run_scene needs per-contact samples: sample_every must be >= 1")
     work = Path(workdir)
     work.mkdir(parents=True, exist_ok=True)
+    if scene.beads is not None and not (checkpoint is not None and checkpoint.resume):
+        write_chain_data(scene, work / "chain.data")    # -var beads (scene.variables)
     # at a step the rule chose for target_error, fix halfsine's "fewer than 20 steps per
     # pulse" warning does not apply: the rule has accounted for the pulse's shape
     quiet = (PulseStepsWarning,) if scene.target_error is not None else ()

@@ -12,6 +12,7 @@ import numpy as np
 
 from granwave.core.adaptive import AdaptiveStep, adaptive_step
 from granwave.core.alerts import CoarsePulseWarning
+from granwave.core.beads import Bead, distinct
 from granwave.core.law import MIN_PULSE_STEPS, check_names
 from granwave.core.material import DEFAULT_RADIUS, Material
 from granwave.core.scene import SceneData
@@ -22,6 +23,8 @@ PROFILES = ("uniform", "alternating", "tapered")
 LOADS = ("pulse", "striker")
 # the scene's fields of a striker, left out of a pulse scene's plain data (as they were before)
 STRIKER_FIELDS = ("load", "v", "striker_radius", "striker_material")
+# the fields a list of beads replaces (they are then bead 1's, and the count)
+BEADS_FIELDS = ("n_beads", "radius", "material")
 
 # relative mismatch tolerated between a given impulse and 2 P T / pi
 _LOAD_RTOL = 1e-9
@@ -83,6 +86,13 @@ class ChainScene(SceneData):
     striker_material : Material, optional
         Striker material; default: ``material``. Another material is a second atom type, whose
         contact with bead 1 gran/ep mixes (E* from both, the smaller sigma_y).
+    beads : tuple of Bead, optional
+        Beads of more than one kind: one ``(radius, Material)`` per bead, bead 1 (the loaded
+        end) first, e.g. :func:`granwave.core.beads.read_beads` of a beads file. It replaces
+        ``n_beads``, ``radius`` and ``material`` (which become its count and bead 1's; given
+        otherwise they are a contradiction) and the profile (which must stay ``uniform``).
+        Each material is an atom type of its own (the striker's too, if it is another);
+        unlike neighbours are mixed by gran/ep's rule.
     """
 
     n_beads: int = 100
@@ -106,8 +116,10 @@ class ChainScene(SceneData):
     v: float | None = None
     striker_radius: float | None = None
     striker_material: Material | None = None
+    beads: tuple[Bead, ...] | None = None
 
     def __post_init__(self) -> None:
+        self._resolve_beads()
         self._check_load()
         if not isinstance(self.n_beads, int) or self.n_beads < 2:
             raise ValueError(f"n_beads must be an integer >= 2, got {self.n_beads!r}")
@@ -141,6 +153,51 @@ class ChainScene(SceneData):
             if not isinstance(value, int) or value < (0 if name == "sample_every" else 1):
                 raise ValueError(f"{name} must be an integer >= "
                                  f"{0 if name == 'sample_every' else 1}, got {value!r}")
+
+    def _resolve_beads(self) -> None:
+        """Check ``beads`` and take ``n_beads``, ``radius`` and ``material`` from it."""
+        if self.beads is None:
+            return
+        beads = []
+        for k, bead in enumerate(self.beads, start=1):
+            try:
+                r, m = bead
+            except (TypeError, ValueError):
+                raise ValueError(f"bead {k}: expected (radius, Material), got {bead!r}") from None
+            if isinstance(r, bool) or not isinstance(r, int | float) or not 0 < r < math.inf:
+                raise ValueError(f"bead {k}: radius must be > 0 (m), got {r!r}")
+            if not isinstance(m, Material):
+                raise ValueError(f"bead {k}: material must be a Material, got {m!r}")
+            beads.append(Bead(float(r), m))
+        if len(beads) < 2:
+            raise ValueError(f"beads must hold at least 2 beads, got {len(beads)}")
+        if self.profile != "uniform" or self.radius2 is not None:
+            raise ValueError(f"beads gives every radius: it takes no profile "
+                             f"({self.profile!r}) or radius2 ({self.radius2!r})")
+        derived = {"n_beads": len(beads), "radius": beads[0].radius,
+                   "material": beads[0].material}
+        defaults = {f.name: (f.default_factory() if f.default is dataclasses.MISSING
+                             else f.default)  # type: ignore[misc]
+                    for f in dataclasses.fields(self) if f.name in BEADS_FIELDS}
+        for name, value in derived.items():
+            given = getattr(self, name)
+            if given != defaults[name] and given != value:
+                raise ValueError(f"{name} = {given!r} contradicts beads, which gives "
+                                 f"{name} = {value!r}; give beads alone")
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "beads", tuple(beads))
+
+    def bead_materials(self) -> list[Material]:
+        """Material of every bead, bead 1 first."""
+        if self.beads is not None:
+            return [b.material for b in self.beads]
+        return [self.material] * self.n_beads
+
+    def atom_types(self) -> list[Material]:
+        """The materials of LAMMPS' atom types (type k + 1 is entry k) of a scene with
+        ``beads``: the beads' distinct materials, then the striker's if it is another."""
+        mats = self.bead_materials() + ([self.striker_mat] if self.striker else [])
+        return distinct(mats)
 
     def _check_pulse(self) -> None:
         """The pulse's checks: T, and P or the impulse (agreeing if both are given)."""
@@ -212,6 +269,8 @@ class ChainScene(SceneData):
 
     def radii(self) -> list[float]:
         """Radius of every bead, bead 1 first (m)."""
+        if self.beads is not None:
+            return [b.radius for b in self.beads]
         r2 = self.radius if self.radius2 is None else self.radius2
         if self.profile == "uniform":
             return [self.radius] * self.n_beads
@@ -224,18 +283,29 @@ class ChainScene(SceneData):
         how many contacts the front can cross by t_end (:func:`contacts_reached`)."""
         r = np.asarray(self.radii(), dtype=float)
         pairs = np.column_stack([r[:-1], r[1:]])
+        m = self.bead_materials()
+        materials = list(zip(m[:-1], m[1:], strict=True))
         if self.striker:
-            # the rule's striker form, row 0 (striker, bead 1); it takes the beads' law and
-            # density for every contact, so an unlike striker's is judged as a bead of theirs
+            # the rule's striker form, row 0 (striker, bead 1), each with its own material
             assert self.v is not None
+            rows = [(self.striker_mat, m[0]), *materials]
             load = ImpactLoad(self.law(), self.material,
                               np.vstack([[self.striker_r, r[0]], pairs]), 0.0, 0.0,
-                              speed=self.v)
+                              speed=self.v, materials=self._kinds(rows))
             reach = contacts_reached(load, self.t_end, self.n_beads)
             return dataclasses.replace(load, contacts=reach)
-        load = ImpactLoad(self.law(), self.material, pairs, self.amplitude, self.T)
+        load = ImpactLoad(self.law(), self.material, pairs, self.amplitude, self.T,
+                          materials=self._kinds(materials))
         reach = contacts_reached(load, self.t_end, self.n_beads - 1)
         return dataclasses.replace(load, contacts=reach)
+
+    def _kinds(self, rows: list[tuple[Material, Material]]
+               ) -> tuple[tuple[Material, Material], ...] | None:
+        """``rows`` as :attr:`ImpactLoad.materials`; None if every body is of ``material``
+        (the one-material rule, unchanged)."""
+        if all(a == self.material and b == self.material for a, b in rows):
+            return None
+        return tuple(rows)
 
     def variables(self, out: str) -> dict[str, str]:
         """The ``-var`` settings of ``inputs/chain.in`` for this scene, writing into ``out``."""
@@ -254,6 +324,11 @@ class ChainScene(SceneData):
             del values["P"]
             values.update({"load": "striker", "v": self.v, "Rs": self.striker_r,
                            "rho_s": s.rho, "E_s": s.E, "nu_s": s.nu, "sigma_y_s": s.sigma_y})
+        if self.beads is not None:
+            # the beads, their types and Pair Coeffs: granwave.chain.data.write_chain_data writes it
+            values.update({"profile": "data", "beads": f"{out}/chain.data"})
+            if self.striker:
+                values["stype"] = self.atom_types().index(self.striker_mat) + 1
         settings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
         if self.adaptive:
             settings.update(self.adaptive_settings().variables())
@@ -290,4 +365,18 @@ class ChainScene(SceneData):
         if not self.striker:
             for name in STRIKER_FIELDS:
                 del data[name]
+        if self.beads is None:
+            del data["beads"]
+        else:
+            data["beads"] = [{"radius": b.radius, "material": dataclasses.asdict(b.material)}
+                             for b in self.beads]
         return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ChainScene:
+        """Inverse of :meth:`to_dict` (validated again)."""
+        data = dict(data)
+        if data.get("beads") is not None:
+            data["beads"] = tuple(Bead(float(b["radius"]), Material(**b["material"]))
+                                  for b in data["beads"])
+        return super().from_dict(data)

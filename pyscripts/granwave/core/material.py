@@ -39,9 +39,16 @@ class Material:
         """Effective modulus of two beads of this material, E / (2 (1 - nu^2))."""
         return effective_modulus(self.E, self.nu)
 
-    def law(self, model: str = "pag", pag_form: str = "printed") -> ContactLaw:
-        """The ``gran/ep`` contact law of two beads of this material."""
-        return ContactLaw(model, E=self.E, nu=self.nu, sigma_y=self.sigma_y, pag_form=pag_form)
+    def law(self, model: str = "pag", pag_form: str = "printed",
+            other: Material | None = None, thornton_pressure: str = "p_y") -> ContactLaw:
+        """The ``gran/ep`` contact law of two beads of this material, or of one of it and one
+        of ``other``: gran/ep's mixing rule (init_one), E* from both and the smaller sigma_y."""
+        if other is None or other == self:
+            return ContactLaw(model, E=self.E, nu=self.nu, sigma_y=self.sigma_y,
+                              pag_form=pag_form, thornton_pressure=thornton_pressure)
+        return ContactLaw(model, sigma_y=min(self.sigma_y, other.sigma_y), pag_form=pag_form,
+                          thornton_pressure=thornton_pressure,
+                          estar=effective_modulus(self.E, self.nu, other.E, other.nu))
 
     def bead_mass(self, radius: ArrayLike) -> NDArray[np.float64]:
         """Mass of spheres of this material, 4/3 pi r^3 rho (kg)."""

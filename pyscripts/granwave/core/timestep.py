@@ -103,6 +103,11 @@ class ImpactLoad:
         How many contacts the wave crosses up to the farthest peak read (e.g. from
         :func:`contacts_reached`); the error grows with it (:func:`error_scale`). None: the
         study's :data:`N_REF`.
+    materials : tuple of (Material, Material), optional
+        The materials of the two bodies of each row of ``pairs`` (a striker's own in row 0),
+        for beads of more than one kind: each row then has its bodies' masses and gran/ep's
+        mixed law (:meth:`Material.law` with ``other``). None: ``material`` and ``law`` for
+        every row.
     """
 
     law: ContactLaw
@@ -112,8 +117,28 @@ class ImpactLoad:
     T: float
     speed: float | None = None
     contacts: float | None = None
+    materials: tuple[tuple[Material, Material], ...] | None = None
+
+    def row_law(self, k: int) -> ContactLaw:
+        """The contact law of row ``k`` of ``pairs``."""
+        if self.materials is None:
+            return self.law
+        a, b = self.materials[k]
+        return a.law(self.law.model, self.law.pag_form, other=b,
+                     thornton_pressure=self.law.thornton_pressure)
+
+    def masses(self) -> NDArray[np.float64]:
+        """Masses of the two bodies of each row of ``pairs`` (kg), shape (contacts, 2)."""
+        r = np.asarray(self.pairs, dtype=float)
+        if self.materials is None:
+            return self.material.bead_mass(r)
+        return np.array([[a.bead_mass(ra), b.bead_mass(rb)]
+                         for (ra, rb), (a, b) in zip(r, self.materials, strict=True)])
 
     def __post_init__(self) -> None:
+        if self.materials is not None and len(self.materials) != len(self.pairs):
+            raise ValueError(f"{len(self.materials)} pairs of materials for "
+                             f"{len(self.pairs)} pairs of radii")
         if self.contacts is not None and not self.contacts >= 1:
             raise ValueError(f"contacts (the contacts read) must be >= 1, got {self.contacts}")
         if self.speed is None:
@@ -142,8 +167,9 @@ class ImpactLoad:
             return False
         r = np.asarray(self.pairs[0], dtype=float)
         rstar = float(reduced(r[0], r[1]))
-        switch = self.law.area_switch() * self.law.alpha_y(rstar)
-        return expected_peak_force(self) > float(self.law.loading_force(rstar, switch)[0])
+        law = self.row_law(0)
+        switch = law.area_switch() * law.alpha_y(rstar)
+        return expected_peak_force(self) > float(law.loading_force(rstar, switch)[0])
 
 
 def contact_stiffness(law: ContactLaw, rstar: float, force: float) -> float:
@@ -181,9 +207,9 @@ def expected_peak_force(load: ImpactLoad) -> float:
     and 3444 N in the chain) is the estimate, capped at ``P`` (a slow pulse pushes the chain
     quasi-statically and no contact carries much more than the applied force).
     """
-    law = load.law
+    law = load.row_law(0)
     r = np.asarray(load.pairs[0], dtype=float)
-    m1, m2 = load.material.bead_mass(r)
+    m1, m2 = load.masses()[0]
     rstar = float(reduced(r[0], r[1]))
     speed = 2.0 * load.P * load.T / math.pi / m1 if load.pulse else float(load.speed)
     energy = 0.5 * speed**2 * m1 * m2 / (m1 + m2)
@@ -207,25 +233,29 @@ def contact_time(load: ImpactLoad, force: float | None = None) -> float:
     Parameters
     ----------
     load : ImpactLoad
-        The contacts (radii, density, law) and the pulse.
+        The contacts (radii, masses and law of each, :attr:`ImpactLoad.materials`) and the
+        pulse: the shortest over every row, so over the actual pairs of a mixed chain.
     force : float, optional
         Expected peak force at contact 1 (N); defaults to :func:`expected_peak_force`. At contact
         k it is scaled by ``(R*_k / R*_1)^2``, the force scale of the law (``F_y ~ R*^2``), so a
         chain of unequal beads is judged at comparable loading everywhere.
     """
-    law = load.law
     f1 = expected_peak_force(load) if force is None else force
     r = np.asarray(load.pairs, dtype=float)
-    mass = load.material.bead_mass(r)
+    mass = load.masses()
     rstar = reduced(r[:, 0], r[:, 1])
     mstar = reduced(mass[:, 0], mass[:, 1])
     best = math.inf
-    seen: dict[tuple[float, float], float] = {}
-    for rs, ms in zip(rstar, mstar, strict=True):
-        key = (float(rs), float(ms))
+    seen: dict[tuple[float, float, int], float] = {}
+    # the materials of each row (one law for all rows without them), as an index for the key
+    ids: dict[tuple[Material, Material], int] = {}
+    kinds = [0] * len(rstar) if load.materials is None else [
+        ids.setdefault(pair, len(ids)) for pair in load.materials]
+    for k, (rs, ms) in enumerate(zip(rstar, mstar, strict=True)):
+        key = (float(rs), float(ms), kinds[k])
         if key not in seen:
-            k = contact_stiffness(law, float(rs), f1 * (rs / rstar[0]) ** 2)
-            seen[key] = math.sqrt(2.0 * ms / k)
+            stiffness = contact_stiffness(load.row_law(k), float(rs), f1 * (rs / rstar[0]) ** 2)
+            seen[key] = math.sqrt(2.0 * ms / stiffness)
         best = min(best, seen[key])
     return best
 

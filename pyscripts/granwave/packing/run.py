@@ -25,6 +25,7 @@ from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
 from granwave.core.sensors import write_sensors
 from granwave.core.streaming import analyse_contacts
+from granwave.packing.materials import write_materials
 from granwave.packing.prepare import Preparation, prepare
 from granwave.packing.results import Loaded, PackingResult
 from granwave.packing.scene import PackingScene
@@ -34,6 +35,7 @@ from granwave.packing.sensors import (
     sensor_forces,
     sensor_variables,
 )
+from granwave.packing.stored import read_packing
 
 
 def run_packing(
@@ -86,6 +88,9 @@ def run_packing(
     work = out / "lammps"
     if rank == 0:
         work.mkdir(parents=True, exist_ok=True)
+        if scene.atom_types():          # -var materials (scene.variables)
+            base = read_packing(scene.packing).types if scene.packing else 1
+            write_materials(scene, work / "materials.in", base)
     if comm is not None:
         comm.Barrier()
     packing: str | None = None

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections import Counter
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
 from granwave.core.adaptive import adaptive_step
+from granwave.core.beads import check_ids, distinct
 from granwave.core.law import check_names
 from granwave.core.material import DEFAULT_RADIUS, Material
 from granwave.core.scene import SceneData
@@ -95,6 +97,12 @@ class PackingScene(SceneData):
         Adapt the time step during the run (``fix dt/gran_ep``, docs/fix_dt_gran_ep.md), as
         :class:`granwave.chain.ChainScene` does: ``dt`` is the first step, the run lasts until
         ``t_end``, :attr:`steps` is the estimate ``t_end / dt``; needs ``atoms_every = 0``.
+    materials : tuple of (int, Material), optional
+        Beads of more than one kind: the material of each atom ID named (IDs as in
+        ``atoms.csv``, 1..grains, each once), e.g. the items of
+        :func:`granwave.core.beads.read_materials` of a materials file; the other beads keep
+        ``material``. Each other material is an atom type of its own (:meth:`atom_types`),
+        mixed with its neighbours by gran/ep's rule.
     """
 
     lattice: str | None = None
@@ -122,6 +130,7 @@ class PackingScene(SceneData):
     adaptive: bool = False
     striker_radius: float | None = None
     striker_material: Material | None = None
+    materials: tuple[tuple[int, Material], ...] | None = None
 
     def __post_init__(self) -> None:
         if self.lattice is not None and self.lattice not in LATTICES:
@@ -176,6 +185,7 @@ class PackingScene(SceneData):
             raise ValueError(f"a row load pushes along +y (direction 90), got direction "
                              f"{self.direction}; give one bead (load 'bead') another direction")
         check_names(self.model, self.pag_form)
+        self._check_materials()
         object.__setattr__(self, "dt", resolve_timestep(self.dt, self.target_error,
                                                         self.impact_load, self.t_end))
         if not isinstance(self.adaptive, bool):
@@ -188,6 +198,34 @@ class PackingScene(SceneData):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+
+    def _check_materials(self) -> None:
+        """``materials``: (ID, Material) pairs, each ID once and a bead of the packing."""
+        if self.materials is None:
+            return
+        pairs = []
+        for item in self.materials:
+            try:
+                i, m = item
+            except (TypeError, ValueError):
+                raise ValueError(f"materials: expected (atom ID, Material) pairs, got "
+                                 f"{item!r}") from None
+            if isinstance(i, bool) or not isinstance(i, int) or not isinstance(m, Material):
+                raise ValueError(f"materials: expected (atom ID, Material) pairs, got {item!r}")
+            pairs.append((i, m))
+        ids = [i for i, _ in pairs]
+        twice = sorted(i for i, n in Counter(ids).items() if n > 1)
+        if twice:
+            raise ValueError(f"materials: atom ID(s) {', '.join(map(str, twice))} given twice")
+        check_ids(ids, self.grains)
+        object.__setattr__(self, "materials", tuple(sorted(pairs)))
+
+    def atom_types(self) -> list[Material]:
+        """The materials a materials file adds as atom types, in order: type ``base + k + 1``
+        is entry k, ``base`` the packing's own types (1, or a stored packing's)."""
+        if self.materials is None:
+            return []
+        return [m for m in distinct([m for _, m in self.materials]) if m != self.material]
 
     def _resolve_layout(self) -> None:
         """Fill ``lattice``, ``across`` and ``rows``: the defaults, or what the stored packing
@@ -270,13 +308,25 @@ class PackingScene(SceneData):
                 small = min(small, float(read_packing(self.packing).radius.min()))
             pairs = np.array([[self.radius, self.radius], [small, small]])
         scale = math.sqrt(self.load_share())
+        if self.load == "striker" and self.striker_radius is not None:
+            # row 0: the striker against the bead it hits
+            pairs = np.vstack([[self.striker_radius, self.radius], pairs])
+        materials = None
+        if self.atom_types():
+            # beads of other materials: every pair of the packing's materials, among its
+            # smallest beads, so that the stiffest contact that can occur is among the rows
+            kinds = [self.material, *self.atom_types()]
+            combos = [(a, b) for k, a in enumerate(kinds) for b in kinds[k:]]
+            small = float(pairs[:, 1].min())
+            materials = tuple([(self.material, self.material)] * len(pairs) + combos)
+            pairs = np.vstack([pairs, np.full((len(combos), 2), small)])
         if self.load == "striker":
             assert self.v is not None
-            if self.striker_radius is not None:   # row 0: the striker against the bead it hits
-                pairs = np.vstack([[self.striker_radius, self.radius], pairs])
-            return ImpactLoad(self.law(), self.material, pairs, 0.0, 0.0, speed=self.v * scale)
+            return ImpactLoad(self.law(), self.material, pairs, 0.0, 0.0, speed=self.v * scale,
+                              materials=materials)
         assert self.P is not None and self.T is not None
-        return ImpactLoad(self.law(), self.material, pairs, float(self.P) * scale, float(self.T))
+        return ImpactLoad(self.law(), self.material, pairs, float(self.P) * scale, float(self.T),
+                          materials=materials)
 
     def load_share(self) -> float:
         """The most loaded contact's energy at the load, as a fraction of a chain's contact 1.
@@ -388,6 +438,10 @@ class PackingScene(SceneData):
         if self.striker_material is not None:
             s = self.striker_material
             values.update({"rho_s": s.rho, "E_s": s.E, "nu_s": s.nu, "sigma_y_s": s.sigma_y})
+        if self.atom_types():
+            # the materials' types: granwave.packing.materials.write_materials writes the file
+            values.update({"materials": f"{out}/materials.in",
+                           "mtypes": len(self.atom_types())})
         strings = {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
         if self.adaptive:
             strings.update(adaptive_step(self.impact_load(), self.target_error,
@@ -400,7 +454,20 @@ class PackingScene(SceneData):
         for name in STRIKER_FIELDS:
             if data[name] is None:
                 del data[name]
+        if self.materials is None:
+            del data["materials"]
+        else:
+            data["materials"] = [{"id": i, "material": asdict(m)} for i, m in self.materials]
         return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> PackingScene:
+        """Inverse of :meth:`to_dict` (validated again)."""
+        data = dict(data)
+        if data.get("materials") is not None:
+            data["materials"] = tuple((int(e["id"]), Material(**e["material"]))
+                                      for e in data["materials"])
+        return super().from_dict(data)
 
     @property
     def grains(self) -> int:
