@@ -54,7 +54,7 @@ def write_chain_data(scene: ChainScene, path: str | Path) -> Path:
         "",
         *(f"{k} {pair_coeff_args(m, scene.model)}" for k, m in enumerate(types, start=1)),
         "",
-        "Atoms # sphere: id type diameter density x y z",
+        "Atoms # sphere",
         "",
     ]
     mats = scene.bead_materials()
