@@ -16,6 +16,7 @@ import pytest
 from granwave.chain.data import write_chain_data
 from granwave.chain.run import run_scene
 from granwave.chain.scene import ChainScene
+from granwave.chain.tables import chain_atoms
 from granwave.cli import main
 from granwave.core.beads import Bead, read_beads
 from granwave.core.law import effective_modulus
@@ -70,6 +71,12 @@ def test_dimer_hertz_chain_conserves_momentum_and_energy(
     assert np.count_nonzero(vx[:20]) > 2           # the wave went beyond bead 1
     work = lmp.extract_variable("work")
     assert abs(lmp.extract_variable("balance")) <= 1e-6 * work
+    # before the run, LAMMPS' centres are atoms.csv's (chain_atoms): chain.in adds the gap to
+    # the file's touching beads, (id - 1) gap, where atoms.csv sums it: a few ulps (1e-15 m)
+    start = lammps_factory(**{**scene.variables(str(tmp_path)), "run": "no"})
+    start.file(str(INPUTS / "chain.in"))
+    np.testing.assert_allclose(by_id(start, "x")[:, 0], chain_atoms(scene)["x"], rtol=0,
+                               atol=1e-15)
 
 
 def test_mixed_pag_chain_closes_its_energy(tmp_path: Path) -> None:

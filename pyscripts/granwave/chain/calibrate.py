@@ -23,7 +23,7 @@ def final_peaks(scene: ChainScene, workdir: str | Path) -> Peaks:
     last, settled = final_alpha_max(Path(workdir) / "contacts.dump", index, scene.dt,
                                     scene.t_end)
     r = np.asarray(scene.radii(), dtype=float)
-    return compared(scene.law(), index.pairs, reduced(r[:-1], r[1:]), last, settled)
+    return compared(scene.contact_laws(), index.pairs, reduced(r[:-1], r[1:]), last, settled)
 
 
 def _pilot(run: ChainScene, directory: Path) -> Peaks:

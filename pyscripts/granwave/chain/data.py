@@ -1,8 +1,8 @@
 """The LAMMPS data file of a chain of beads of more than one kind (``inputs/chain.in -var
 profile data -var beads FILE``).
 
-It holds the beads (atoms 1..N from the loaded end, placed as
-:func:`granwave.chain.tables.chain_atoms` reports them), one atom type per material
+It holds the beads (atoms 1..N from the loaded end, just touching: :func:`bead_centres`
+without the gap, which ``chain.in`` adds as for its own profiles), one atom type per material
 (:meth:`ChainScene.atom_types`: the beads' distinct materials, then the striker's if it is
 another) and each type's ``Pair Coeffs`` (``pair_coeff I I`` of gran/ep for the scene's model);
 unlike types are mixed by gran/ep's rule. An ``lmp -in`` user runs the same chain with
@@ -14,8 +14,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
+from granwave.chain.results import bead_centres
 from granwave.chain.scene import ChainScene
-from granwave.chain.tables import chain_atoms
 from granwave.core.beads import pair_coeff_args
 
 
@@ -27,14 +29,14 @@ def write_chain_data(scene: ChainScene, path: str | Path) -> Path:
     """
     if scene.beads is None:
         raise ValueError("write_chain_data needs a scene with beads (a beads file)")
-    atoms = chain_atoms(scene)
     types = scene.atom_types()
     n = scene.n_beads
-    x, r = atoms["x"][:n], atoms["radius"][:n]
+    r = np.asarray(scene.radii(), dtype=float)
+    # just touching: chain.in adds the gap, (id - 1) gap_rel 2 R, as for its own profiles
+    x = bead_centres(list(r))
     rbig = float(max(r.max(), scene.striker_r if scene.striker else 0.0))
-    # the box chain.in would make: room for the striker (just touching bead 1) before bead 1
-    xlo = float(atoms["x"][-1] - atoms["radius"][-1]) if scene.striker else 0.0
-    xlo = min(xlo, float(x[0] - r[0])) - 2.0 * rbig
+    # room around the beads (chain.in makes room for a striker before bead 1)
+    xlo = float(x[0] - r[0]) - 2.0 * rbig
     xhi = float(x[-1] + r[-1]) + 2.0 * rbig
     lines = [
         f"granwave chain: {n} beads of {len(types)} material(s); inputs/chain.in -var profile data "

@@ -13,7 +13,7 @@ import numpy as np
 from granwave.core.adaptive import AdaptiveStep, adaptive_step
 from granwave.core.alerts import CoarsePulseWarning
 from granwave.core.beads import Bead, distinct
-from granwave.core.law import MIN_PULSE_STEPS, check_names
+from granwave.core.law import MIN_PULSE_STEPS, ContactLaw, check_names
 from granwave.core.material import DEFAULT_RADIUS, Material
 from granwave.core.scene import SceneData
 from granwave.core.timestep import ImpactLoad, contacts_reached, resolve_timestep
@@ -192,6 +192,15 @@ class ChainScene(SceneData):
         if self.beads is not None:
             return [b.material for b in self.beads]
         return [self.material] * self.n_beads
+
+    def contact_laws(self) -> ContactLaw | list[ContactLaw]:
+        """The law of the beads, or with beads of more than one kind that of each contact
+        (bead k with bead k + 1, gran/ep's mixing rule)."""
+        m = self.bead_materials()
+        if all(x == self.material for x in m):
+            return self.law()
+        return [a.law(self.model, self.pag_form, other=b) for a, b in zip(m[:-1], m[1:],
+                                                                          strict=True)]
 
     def atom_types(self) -> list[Material]:
         """The materials of LAMMPS' atom types (type k + 1 is entry k) of a scene with

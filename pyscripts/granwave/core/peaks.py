@@ -13,6 +13,7 @@ overlaps are read. The one definition of each, for the calibration, the benchmar
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -108,10 +109,18 @@ def history_alpha_max(times: ArrayLike, alpha_max: ArrayLike, t_end: float
     return am[-1], final(early, am[-1])
 
 
-def compared(law: ContactLaw, pairs: NDArray[np.int64], rstar: ArrayLike,
-             alpha_max: ArrayLike, settled: NDArray[np.bool_]) -> Peaks:
+def compared(law: ContactLaw | Sequence[ContactLaw], pairs: NDArray[np.int64],
+             rstar: ArrayLike, alpha_max: ArrayLike, settled: NDArray[np.bool_]) -> Peaks:
     """The :class:`Peaks` of contacts with these largest overlaps, compared where they
-    :func:`yielded` and their peak is ``settled`` (:func:`final`)."""
+    :func:`yielded` and their peak is ``settled`` (:func:`final`); ``law`` is every contact's,
+    or one per contact (beads of more than one kind)."""
     r = np.asarray(rstar, dtype=float)
-    return Peaks(np.asarray(pairs), peak_forces(law, r, alpha_max),
-                 yielded(law, r, alpha_max) & np.asarray(settled, dtype=bool), r)
+    a = np.asarray(alpha_max, dtype=float)
+    if isinstance(law, ContactLaw):
+        forces, done = peak_forces(law, r, a), yielded(law, r, a)
+    else:
+        forces = np.array([peak_force(k, float(ri), float(ai))
+                           for k, ri, ai in zip(law, r, a, strict=True)])
+        done = np.array([float(ai) > k.alpha_y(float(ri))
+                         for k, ri, ai in zip(law, r, a, strict=True)], dtype=bool)
+    return Peaks(np.asarray(pairs), forces, done & np.asarray(settled, dtype=bool), r)
