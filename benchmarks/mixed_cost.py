@@ -7,8 +7,12 @@ the paper's 20 kN / 10 us pulse, 5 ns, 20000 steps, thermo every 1000 steps, no 
 - ``one material``: today's uniform brass chain (``profile uniform``);
 - ``one material, data file``: the same chain read from the data file granwave writes
   (``-var profile data -var beads FILE``, one atom type);
+- ``mixed, twin materials``: brass beads alternating with beads of a brass whose E is larger by
+  1e-9 (two atom types, every contact an unlike pair mixed by gran/ep's rule, with the one
+  material's dynamics to 1e-9): the cost of the types and the mixing alone;
 - ``mixed``: a dimer chain of brass and chrome steel (52100) beads, alternating, from its data
-  file (two atom types; every contact an unlike pair mixed by gran/ep's rule).
+  file (two atom types, every contact unlike; its wave differs from brass's, and so may the
+  work per step).
 
 Cases run interleaved; each is reported as its loop time (:func:`granwave.core.logs.loop_time`)
 over the one-material chain's in the same round, median [min-max] over rounds. Usage::
@@ -19,44 +23,67 @@ over the one-material chain's in the same round, median [min-max] over rounds. U
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
 import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
+import lammps
+
 from granwave.chain.data import write_chain_data
 from granwave.chain.scene import ChainScene
 from granwave.core.beads import Bead
 from granwave.core.logs import loop_time
 from granwave.core.material import DEFAULT_RADIUS, material
-from granwave.core.plugin import input_path
+from granwave.core.plugin import input_path, mpi_library, plugin_dir
 
 BIN = Path(sys.executable).parent
 N = 1000
 T_END = 100e-6
 
 
-def scenes() -> dict[str, ChainScene]:
-    """The three cases as scenes (per-contact samples off)."""
+def scenes(t_end: float = T_END) -> dict[str, ChainScene]:
+    """The cases as scenes (per-contact samples off)."""
     brass, steel = material("brass"), material("chrome_steel_52100")
-    common = {"t_end": T_END, "sample_every": 0, "thermo_every": 1000}
+    twin = dataclasses.replace(brass, E=brass.E * (1.0 + 1e-9))
+    common = {"t_end": t_end, "sample_every": 0, "thermo_every": 1000}
     return {
         "one material": ChainScene(n_beads=N, **common),
         "one material, data file": ChainScene(
             beads=tuple(Bead(DEFAULT_RADIUS, brass) for _ in range(N)), **common),
+        "mixed, twin materials": ChainScene(
+            beads=tuple(Bead(DEFAULT_RADIUS, brass if i % 2 else twin) for i in range(N)),
+            **common),
         "mixed": ChainScene(beads=tuple(Bead(DEFAULT_RADIUS, brass if i % 2 else steel)
                                         for i in range(N)), **common),
     }
 
 
-def run_case(scene: ChainScene, workdir: Path) -> float:
-    """Loop time (s) of one run of chain.in for ``scene`` in ``workdir``."""
+def run_case(scene: ChainScene, workdir: Path, callgrind: bool = False) -> float:
+    """Loop time (s) of one run of chain.in for ``scene`` in ``workdir``; with ``callgrind``,
+    the instructions executed inside ``Verlet::run`` instead (valgrind, free of timing noise)."""
     log = workdir / "log.lammps"
     cmd = [str(BIN / "lmp"), "-in", input_path("chain.in"), "-log", str(log), "-screen", "none"]
     for key, value in scene.variables(str(workdir)).items():
         cmd += ["-var", key, value]
-    subprocess.run(cmd, check=True, cwd=workdir, capture_output=True, text=True)
+    env = None
+    if callgrind:
+        # the wheel's own binary (its lmp script starts it as a child), told where libmpi and
+        # the plugin are, as docs/performance.md's profile runs it
+        out = workdir / "callgrind.out"
+        cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+               "--toggle-collect=LAMMPS_NS::Verlet::run*",
+               str(Path(lammps.__file__).parent / "lmp"), *cmd[1:]]
+        env = {**os.environ, "LD_LIBRARY_PATH": os.path.dirname(mpi_library()),
+               "LAMMPS_PLUGIN_PATH": plugin_dir()}
+    subprocess.run(cmd, check=True, cwd=workdir, capture_output=True, text=True, env=env)
+    if callgrind:
+        summary = [line for line in out.read_text().splitlines()
+                   if line.startswith(("summary:", "totals:"))]
+        return float(summary[-1].split()[1])
     return loop_time(log.read_text())
 
 
@@ -65,9 +92,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5, help="interleaved rounds")
+    ap.add_argument("--t-end", type=float, default=T_END, help="simulated time (s)")
     ap.add_argument("--out", type=Path, help="write the markdown here")
+    ap.add_argument("--callgrind", action="store_true",
+                    help="count the instructions of the loop (valgrind) instead of timing it; "
+                         "one round suffices (the counts do not vary)")
     args = ap.parse_args(argv)
-    cases = scenes()
+    cases = scenes(args.t_end)
     names = list(cases)
     times: dict[str, list[float]] = {n: [] for n in names}
     ratios: dict[str, list[float]] = {n: [] for n in names}
@@ -79,23 +110,26 @@ def main(argv: list[str] | None = None) -> int:
                 write_chain_data(cases[n], d / "chain.data")
         for r in range(args.repeats):
             order = names[r % len(names):] + names[: r % len(names)]
-            this = {n: run_case(cases[n], dirs[n]) for n in order}
+            this = {n: run_case(cases[n], dirs[n], args.callgrind) for n in order}
             for n in names:
                 times[n].append(this[n])
                 ratios[n].append(this[n] / this["one material"])
             print(f"round {r + 1}/{args.repeats} done", file=sys.stderr, flush=True)
-    lines = [f"{N} beads, pag, 20 kN / 10 us, dt 5 ns, {round(T_END / 5e-9)} steps, "
+    what = "loop instructions (median)" if args.callgrind else "loop time (s, median)"
+    lines = [f"{N} beads, pag, 20 kN / 10 us, dt 5 ns, {round(args.t_end / 5e-9)} steps, "
              f"{args.repeats} interleaved rounds", "",
-             "| case | loop time (s, median) | ratio to one material (median [min-max]) |",
+             f"| case | {what} | ratio to one material (median [min-max]) |",
              "|---|---|---|"]
     for n in names:
         rs = ratios[n]
-        lines.append(f"| {n} | {statistics.median(times[n]):.3f} | "
+        lines.append(f"| {n} | {statistics.median(times[n]):.4g} | "
                      f"{statistics.median(rs):.3f} [{min(rs):.3f}-{max(rs):.3f}] |")
-    mixed = [m / o for m, o in zip(times["mixed"], times["one material, data file"],
-                                   strict=True)]
-    lines += ["", f"mixed over one material, both from data files: "
-              f"{statistics.median(mixed):.3f} [{min(mixed):.3f}-{max(mixed):.3f}]"]
+    lines.append("")
+    for n in ("mixed, twin materials", "mixed"):
+        per = [m / o for m, o in zip(times[n], times["one material, data file"], strict=True)]
+        lines.append(f"- {n} over one material, both from data files: median "
+                     f"{statistics.median(per):.3f} [{min(per):.3f}-{max(per):.3f}]; fastest "
+                     f"over fastest {min(times[n]) / min(times['one material, data file']):.3f}")
     table = "\n".join(lines)
     print(table)
     if args.out:
