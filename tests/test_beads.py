@@ -6,6 +6,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
+import subprocess
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -29,6 +33,7 @@ from tests.conftest import INPUTS
 STEEL = material("chrome_steel_52100")
 BRASS = material("brass")
 ALU = material("aluminium_6061_t6")
+BIN = Path(sys.executable).parent
 
 
 def dimer(n: int = 20) -> tuple[Bead, ...]:
@@ -126,6 +131,28 @@ def test_packing_with_a_materials_file(lammps_factory: Callable[..., Any],
     assert types.tolist() == want.tolist()
     rho = np.array([{1: BRASS.rho, 2: STEEL.rho, 3: ALU.rho}[int(t)] for t in types])
     np.testing.assert_allclose(rmass, 4.0 / 3.0 * math.pi * radius**3 * rho, rtol=1e-14)
+
+
+@pytest.mark.mpi
+def test_packing_materials_on_two_ranks_equal_serial(tmp_path: Path) -> None:
+    """``mpiexec -n 2 granwave packing --materials``: the include file (written on rank 0, read
+    by LAMMPS' rank 0 and broadcast) types the same beads, so contacts.csv equals serial's
+    byte for byte (measured so; the per-contact sums need not reorder with these few
+    contacts)."""
+    csv = tmp_path / "materials.csv"
+    csv.write_text("id,material\n5,chrome_steel_52100\n12,chrome_steel_52100\n"
+                   "20,aluminium_6061_t6\n")
+    args = ["packing", "--lattice", "hex", "--across", "7", "--rows", "7", "--load", "bead",
+            "--t-end", "20e-6", "--materials", str(csv)]
+    assert main([*args, "--out", str(tmp_path / "serial")]) == 0
+    mpiexec = shutil.which("mpiexec", path=str(BIN)) or "mpiexec"
+    proc = subprocess.run([mpiexec, "-n", "2", str(BIN / "granwave"), *args, "--out",
+                           str(tmp_path / "mpi")], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "TQDM_DISABLE": "1"}, check=False)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert json.loads((tmp_path / "mpi" / "summary.json").read_text())["ranks"] == 2
+    assert ((tmp_path / "mpi" / "contacts.csv").read_bytes()
+            == (tmp_path / "serial" / "contacts.csv").read_bytes())
 
 
 def _hertz_tc(estar: float, rstar: float, mstar: float, force: float) -> float:
