@@ -24,23 +24,18 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-import lammps
+from loop_cost import run_case
 
 from granwave.chain.data import write_chain_data
 from granwave.chain.scene import ChainScene
 from granwave.core.beads import Bead
-from granwave.core.logs import loop_time
 from granwave.core.material import DEFAULT_RADIUS, material
-from granwave.core.plugin import input_path, mpi_library, plugin_dir
 
-BIN = Path(sys.executable).parent
 N = 1000
 T_END = 100e-6
 
@@ -60,31 +55,6 @@ def scenes(t_end: float = T_END) -> dict[str, ChainScene]:
         "mixed": ChainScene(beads=tuple(Bead(DEFAULT_RADIUS, brass if i % 2 else steel)
                                         for i in range(N)), **common),
     }
-
-
-def run_case(scene: ChainScene, workdir: Path, callgrind: bool = False) -> float:
-    """Loop time (s) of one run of chain.in for ``scene`` in ``workdir``; with ``callgrind``,
-    the instructions executed inside ``Verlet::run`` instead (valgrind, free of timing noise)."""
-    log = workdir / "log.lammps"
-    cmd = [str(BIN / "lmp"), "-in", input_path("chain.in"), "-log", str(log), "-screen", "none"]
-    for key, value in scene.variables(str(workdir)).items():
-        cmd += ["-var", key, value]
-    env = None
-    if callgrind:
-        # the wheel's own binary (its lmp script starts it as a child), told where libmpi and
-        # the plugin are, as docs/performance.md's profile runs it
-        out = workdir / "callgrind.out"
-        cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-               "--toggle-collect=LAMMPS_NS::Verlet::run*",
-               str(Path(lammps.__file__).parent / "lmp"), *cmd[1:]]
-        env = {**os.environ, "LD_LIBRARY_PATH": os.path.dirname(mpi_library()),
-               "LAMMPS_PLUGIN_PATH": plugin_dir()}
-    subprocess.run(cmd, check=True, cwd=workdir, capture_output=True, text=True, env=env)
-    if callgrind:
-        summary = [line for line in out.read_text().splitlines()
-                   if line.startswith(("summary:", "totals:"))]
-        return float(summary[-1].split()[1])
-    return loop_time(log.read_text())
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,48 +1,36 @@
 """What a wall costs a chain run (issue 13: at most 5 % on a 1e4-bead chain), in one script.
 
 The installed ``inputs/chain.in``, 10 000 pag beads hit by the paper's pulse (20 kN / 10 us),
-5 ns, 20 000 steps, no dumps; the cases differ only in ``-var wall`` and run interleaved, each
-reported as its loop time over the wall-less run's in the same round (median [min-max]).
-Usage::
+5 ns, 20 000 steps, thermo every 1000 steps, no dumps; the cases differ only in the wall (none,
+rigid, 316 stainless steel) and run interleaved, each reported as its loop time, or with
+``--callgrind`` the instructions its loop executes (:mod:`loop_cost`), over the wall-less
+run's in the same round (median [min-max]). Usage::
 
     python benchmarks/wall_cost.py --repeats 5 --out /tmp/wall_cost.md
+    python benchmarks/wall_cost.py --callgrind --repeats 1 --t-end 1e-5
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from granwave.core.logs import loop_time
-from granwave.core.material import MATERIALS
-from granwave.core.plugin import input_path
-from granwave.core.wall import wall_variables
+from loop_cost import run_case
 
-BIN = Path(sys.executable).parent
+from granwave.chain.scene import ChainScene
+from granwave.core.material import MATERIALS
+
 BEADS, T_END = 10_000, 1e-4
 
-# name -> -var settings of chain.in
-CASES: dict[str, dict[str, str]] = {
-    "no wall": {},
-    "rigid wall": wall_variables("rigid"),
-    "stainless_316 wall": wall_variables(MATERIALS["stainless_316"]),
-}
 
-
-def run_case(variables: dict[str, str], workdir: Path) -> float:
-    """Loop time (s) of one run of chain.in with these settings."""
-    log = workdir / "log.lammps"
-    cmd = [str(BIN / "lmp"), "-in", input_path("chain.in"), "-log", str(log), "-screen",
-           "none", "-var", "N", str(BEADS), "-var", "t_end", repr(T_END), "-var", "out",
-           str(workdir)]
-    for key, value in variables.items():
-        cmd += ["-var", key, value]
-    subprocess.run(cmd, check=True, cwd=workdir, capture_output=True, text=True)
-    return loop_time(log.read_text())
+def scenes(t_end: float = T_END) -> dict[str, ChainScene]:
+    """The cases as scenes (per-contact samples off)."""
+    base = ChainScene(n_beads=BEADS, t_end=t_end, sample_every=0, thermo_every=1000)
+    return {"no wall": base, "rigid wall": base.with_(wall="rigid"),
+            "stainless_316 wall": base.with_(wall=MATERIALS["stainless_316"])}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -50,26 +38,32 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5, help="interleaved rounds")
+    ap.add_argument("--t-end", type=float, default=T_END, help="simulated time (s)")
     ap.add_argument("--out", type=Path, help="write the markdown here")
+    ap.add_argument("--callgrind", action="store_true",
+                    help="count the instructions of the loop (valgrind) instead of timing it; "
+                         "one round suffices (the counts do not vary)")
     args = ap.parse_args(argv)
-    names = list(CASES)
-    times: dict[str, list[float]] = {n: [] for n in names}
+    cases = scenes(args.t_end)
+    names = list(cases)
+    values: dict[str, list[float]] = {n: [] for n in names}
     ratios: dict[str, list[float]] = {n: [] for n in names}
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.repeats):
             order = names[r % len(names):] + names[: r % len(names)]
-            this = {n: run_case(CASES[n], Path(tmp)) for n in order}
+            this = {n: run_case(cases[n], Path(tmp), args.callgrind) for n in order}
             for n in names:
-                times[n].append(this[n])
+                values[n].append(this[n])
                 ratios[n].append(this[n] / this["no wall"])
             print(f"round {r + 1}/{args.repeats} done", file=sys.stderr, flush=True)
-    lines = [f"{BEADS} pag beads, {round(T_END / 5e-9)} steps, {args.repeats} interleaved rounds",
-             "", "| case | loop time (s, median) | ratio to no wall (median [min-max]) |",
-             "|---|---|---|"]
+    what = "loop instructions (median)" if args.callgrind else "loop time (s, median)"
+    lines = [f"{BEADS} pag beads, 20 kN / 10 us, dt 5 ns, {round(args.t_end / 5e-9)} steps, "
+             f"{args.repeats} interleaved rounds", "",
+             f"| case | {what} | ratio to no wall (median [min-max]) |", "|---|---|---|"]
     for n in names:
         rs = ratios[n]
-        lines.append(f"| {n} | {statistics.median(times[n]):.3f} | "
-                     f"{statistics.median(rs):.3f} [{min(rs):.3f}-{max(rs):.3f}] |")
+        lines.append(f"| {n} | {statistics.median(values[n]):.4g} | "
+                     f"{statistics.median(rs):.4f} [{min(rs):.4f}-{max(rs):.4f}] |")
     table = "\n".join(lines)
     print(table)
     if args.out:
