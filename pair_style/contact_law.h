@@ -280,14 +280,19 @@ class ContactLaw {
 
  private:
   // pbar(at)/sigma_y * A(at)/A_y for at > 1 (Eqs. 8, 10, 14, 15)
-  double pag_shape(double at) const
+  double pag_shape(double at) const { return pag_pressure(pag_decay(at)) * pag_area(at); }
+
+  // its factors: exp(-C2 (at - 1)); pbar/sigma_y from that; A/A_y
+  static double pag_decay(double at) { return std::exp(-Pag::C2 * (at - 1.0)); }
+  double pag_pressure(double decay) const { return Pag::C1 - (Pag::C1 - p0_) * decay; }
+  double pag_area(double at) const
   {
-    const double pbar = Pag::C1 - (Pag::C1 - p0_) * std::exp(-Pag::C2 * (at - 1.0));
-    const double area = (at < alpha0_) ? std::pow(at, Pag::C3) : Pag::C4 * at - c5_;
-    return pbar * area;
+    return (at < alpha0_) ? std::pow(at, Pag::C3) : Pag::C4 * at - c5_;
   }
 
   // 5-point Gauss-Legendre on sub-intervals no wider than alpha_y (relative error < 1e-10)
+  // of the PAG loading curve (its only caller, loading_work): loading_force's PAG branches
+  // with their factors taken out of the loop, the same operations in the same order
   double gauss(double rstar, double a, double b) const
   {
     static constexpr double X[5] = {0.0, 0.5384693101056831, -0.5384693101056831,
@@ -296,12 +301,24 @@ class ContactLaw {
                                     0.4786286704993665, 0.2369268850561891,
                                     0.2369268850561891};
     const double ay = ky_ * rstar;
+    const double fy = kf_ * rstar * rstar;
+    const double scale = sigma_y_ * M_PI * rstar * ay;    // Eq. 14, as in loading_force
     const int nsub = 1 + static_cast<int>((b - a) / ay);
     const double h = (b - a) / nsub;
+    const double half = 0.5 * h;
     double sum = 0.0;
     for (int k = 0; k < nsub; ++k) {
       const double mid = a + (k + 0.5) * h;
-      for (int q = 0; q < 5; ++q) sum += W[q] * loading_force(rstar, mid + 0.5 * h * X[q]);
+      // the libm calls of the five points batched (fewer spills), then summed in order
+      double at[5], decay[5], area[5];
+      for (int q = 0; q < 5; ++q) at[q] = (mid + half * X[q]) / ay;
+      for (int q = 0; q < 5; ++q) decay[q] = pag_decay(at[q]);
+      for (int q = 0; q < 5; ++q) area[q] = pag_area(at[q]);
+      for (int q = 0; q < 5; ++q) {
+        const double f = (at[q] <= 1.0) ? fy * at[q] * std::sqrt(at[q])
+                                        : scale * (pag_pressure(decay[q]) * area[q]);
+        sum += W[q] * f;
+      }
     }
     return 0.5 * h * sum;
   }

@@ -71,19 +71,6 @@ int FixGranEPHistory::setmask()
 }
 
 /* ----------------------------------------------------------------------
-   payload of atom i for partner ID, or nullptr when there is none
-------------------------------------------------------------------------- */
-
-double *FixGranEPHistory::find(int i, tagint partner) const
-{
-  const double key = static_cast<double>(partner);
-  double *entry = entries[i];
-  for (int k = npartner[i]; k > 0; --k, entry += stride)
-    if (entry[PARTNER] == key) return entry + PAYLOAD;
-  return nullptr;
-}
-
-/* ----------------------------------------------------------------------
    new zeroed payload of atom i for partner ID, appended after the others;
    the owner makes room first (a full table here is a bug of the owner)
 ------------------------------------------------------------------------- */

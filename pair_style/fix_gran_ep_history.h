@@ -22,7 +22,16 @@ class FixGranEPHistory : public Fix {
   ~FixGranEPHistory() override;
   int setmask() override;
 
-  double *find(int i, tagint partner) const;
+  // payload of atom i for partner ID, or nullptr when there is none (inline: the pair
+  // style's compute() asks for every touching pair)
+  double *find(int i, tagint partner) const
+  {
+    const double key = static_cast<double>(partner);
+    double *entry = entries[i];
+    for (int k = npartner[i]; k > 0; --k, entry += stride)
+      if (entry[PARTNER] == key) return entry + PAYLOAD;
+    return nullptr;
+  }
   double *insert(int i, tagint partner);
   void remove(int i, int k);
   int count(int i) const { return npartner[i]; }
