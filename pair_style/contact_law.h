@@ -280,11 +280,14 @@ class ContactLaw {
 
  private:
   // pbar(at)/sigma_y * A(at)/A_y for at > 1 (Eqs. 8, 10, 14, 15)
-  double pag_shape(double at) const
+  double pag_shape(double at) const { return pag_pressure(pag_decay(at)) * pag_area(at); }
+
+  // its factors: exp(-C2 (at - 1)); pbar/sigma_y from that; A/A_y
+  static double pag_decay(double at) { return std::exp(-Pag::C2 * (at - 1.0)); }
+  double pag_pressure(double decay) const { return Pag::C1 - (Pag::C1 - p0_) * decay; }
+  double pag_area(double at) const
   {
-    const double pbar = Pag::C1 - (Pag::C1 - p0_) * std::exp(-Pag::C2 * (at - 1.0));
-    const double area = (at < alpha0_) ? std::pow(at, Pag::C3) : Pag::C4 * at - c5_;
-    return pbar * area;
+    return (at < alpha0_) ? std::pow(at, Pag::C3) : Pag::C4 * at - c5_;
   }
 
   // 5-point Gauss-Legendre on sub-intervals no wider than alpha_y (relative error < 1e-10)
@@ -306,9 +309,15 @@ class ContactLaw {
     double sum = 0.0;
     for (int k = 0; k < nsub; ++k) {
       const double mid = a + (k + 0.5) * h;
+      // the libm calls of the five points batched (fewer spills), then summed in order
+      double at[5], decay[5], area[5];
+      for (int q = 0; q < 5; ++q) at[q] = (mid + half * X[q]) / ay;
+      for (int q = 0; q < 5; ++q) decay[q] = pag_decay(at[q]);
+      for (int q = 0; q < 5; ++q) area[q] = pag_area(at[q]);
       for (int q = 0; q < 5; ++q) {
-        const double at = (mid + half * X[q]) / ay;
-        sum += W[q] * ((at <= 1.0) ? fy * at * std::sqrt(at) : scale * pag_shape(at));
+        const double f = (at[q] <= 1.0) ? fy * at[q] * std::sqrt(at[q])
+                                        : scale * (pag_pressure(decay[q]) * area[q]);
+        sum += W[q] * f;
       }
     }
     return 0.5 * h * sum;
