@@ -20,7 +20,11 @@ and rotated round by round; every ratio is a case's loop (or Pair) time over tha
 Every case runs with ghost velocities (``comm_modify vel yes``), which the built-in styles
 need. ``--plugin NAME=PATH`` (repeatable) times the gran/ep cases once per plugin build, in
 the same rounds (e.g. a saved build before a change against the installed one); each build is
-copied at start. The thermo output of one gran/ep case must be identical between builds
+copied at start, and every round runs fresh copies of those: on this machine two
+byte-identical copies of one plugin, in two files, were seen to differ by 1.8x in Pair time
+run after run (the placement of the file's pages, presumably), so a single copy per build
+can bias a comparison of builds; fresh copies turn that into scatter between rounds. The
+thermo output of one gran/ep case must be identical between builds
 (printed with 17 digits in the dense scene, with 17 in the chain, 10 in the packing): the
 report says whether it is.
 
@@ -222,7 +226,8 @@ def run_scene(scene: Scene, runners: dict[str, Runner], rounds: int,
     scene : Scene
         The scene.
     runners : dict of str to Runner
-        One per plugin build; the built-in cases use the first.
+        One per plugin build (its snapshot); every round runs a fresh copy of each snapshot
+        (see the module's notes), and the built-in cases use the first.
     rounds : int
         Rounds.
     work : Path
@@ -233,17 +238,20 @@ def run_scene(scene: Scene, runners: dict[str, Runner], rounds: int,
     dict of str to list of Sample
         Per case (built-in names, then ``pag[BUILD]``), one sample per round.
     """
-    first = next(iter(runners.values()))
-    cases: list[tuple[str, Runner, dict[str, str]]] = [
+    first = next(iter(runners))
+    cases: list[tuple[str, str, dict[str, str]]] = [
         (name, first, {**scene.common, **extra}) for name, extra in scene.builtin.items()
     ]
-    cases += [(f"pag[{b}]", r, {**scene.common, **scene.granep}) for b, r in runners.items()]
+    cases += [(f"pag[{b}]", b, {**scene.common, **scene.granep}) for b in runners]
     out: dict[str, list[Sample]] = {name: [] for name, _, _ in cases}
     for rnd in range(rounds):
+        fresh = {b: plugin_runner(f"{b}-{scene.name}{rnd + 1}",
+                                  Path(r.plugin_dir) / PLUGIN_NAME, work)
+                 for b, r in runners.items()}
         shift = rnd % len(cases)
-        for name, runner, variables in cases[shift:] + cases[:shift]:
+        for name, build, variables in cases[shift:] + cases[:shift]:
             tag = f"{scene.name}_" + re.sub(r"[^A-Za-z0-9]+", "_", name)
-            log = run_lammps(runner, scene.script, variables, work, tag)
+            log = run_lammps(fresh[build], scene.script, variables, work, tag)
             t = parse_log(log)
             m = re.findall(r"Loop time of \S+ on \d+ procs for (\d+) steps with (\d+) atoms", log)
             atom_steps = int(m[-1][0]) * int(m[-1][1])
