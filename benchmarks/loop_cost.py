@@ -4,7 +4,9 @@ machine). ``mixed_cost.py`` and ``wall_cost.py`` measure with it."""
 
 from __future__ import annotations
 
+import argparse
 import os
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -41,3 +43,46 @@ def run_case(scene: ChainScene, workdir: Path, callgrind: bool = False) -> float
                    if line.startswith(("summary:", "totals:"))]
         return float(summary[-1].split()[1])
     return loop_time(log.read_text())
+
+
+def parser(doc: str | None, t_end: float) -> argparse.ArgumentParser:
+    """The options every cost benchmark on this runner takes."""
+    ap = argparse.ArgumentParser(description=doc,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=5, help="interleaved rounds")
+    ap.add_argument("--t-end", type=float, default=t_end, help="simulated time (s)")
+    ap.add_argument("--out", type=Path, help="write the markdown here")
+    ap.add_argument("--callgrind", action="store_true",
+                    help="count the instructions of the loop (valgrind) instead of timing it; "
+                         "one round suffices (the counts do not vary)")
+    return ap
+
+
+def interleaved(cases: dict[str, ChainScene], dirs: dict[str, Path], baseline: str,
+                repeats: int, callgrind: bool) -> tuple[dict[str, list[float]],
+                                                         dict[str, list[float]]]:
+    """Run every case ``repeats`` times, the order rotated each round, each in its directory;
+    the values (loop times or instructions) and their ratios to ``baseline``'s of the round."""
+    names = list(cases)
+    values: dict[str, list[float]] = {n: [] for n in names}
+    ratios: dict[str, list[float]] = {n: [] for n in names}
+    for r in range(repeats):
+        order = names[r % len(names):] + names[: r % len(names)]
+        this = {n: run_case(cases[n], dirs[n], callgrind) for n in order}
+        for n in names:
+            values[n].append(this[n])
+            ratios[n].append(this[n] / this[baseline])
+        print(f"round {r + 1}/{repeats} done", file=sys.stderr, flush=True)
+    return values, ratios
+
+
+def table(title: str, baseline: str, values: dict[str, list[float]],
+          ratios: dict[str, list[float]], callgrind: bool) -> list[str]:
+    """The markdown table of :func:`interleaved`'s results, median [min-max] of the ratios."""
+    what = "loop instructions (median)" if callgrind else "loop time (s, median)"
+    lines = [title, "", f"| case | {what} | ratio to {baseline} (median [min-max]) |",
+             "|---|---|---|"]
+    for n, rs in ratios.items():
+        lines.append(f"| {n} | {statistics.median(values[n]):.4g} | "
+                     f"{statistics.median(rs):.4f} [{min(rs):.4f}-{max(rs):.4f}] |")
+    return lines

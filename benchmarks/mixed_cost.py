@@ -22,14 +22,12 @@ over the one-material chain's in the same round, median [min-max] over rounds. U
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import statistics
-import sys
 import tempfile
 from pathlib import Path
 
-from loop_cost import run_case
+from loop_cost import interleaved, parser, table
 
 from granwave.chain.data import write_chain_data
 from granwave.chain.scene import ChainScene
@@ -59,51 +57,28 @@ def scenes(t_end: float = T_END) -> dict[str, ChainScene]:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the cases interleaved; print (and write) the markdown table."""
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=5, help="interleaved rounds")
-    ap.add_argument("--t-end", type=float, default=T_END, help="simulated time (s)")
-    ap.add_argument("--out", type=Path, help="write the markdown here")
-    ap.add_argument("--callgrind", action="store_true",
-                    help="count the instructions of the loop (valgrind) instead of timing it; "
-                         "one round suffices (the counts do not vary)")
-    args = ap.parse_args(argv)
+    args = parser(__doc__, T_END).parse_args(argv)
     cases = scenes(args.t_end)
-    names = list(cases)
-    times: dict[str, list[float]] = {n: [] for n in names}
-    ratios: dict[str, list[float]] = {n: [] for n in names}
     with tempfile.TemporaryDirectory() as tmp:
-        dirs = {n: Path(tmp) / f"case{k}" for k, n in enumerate(names)}
+        dirs = {n: Path(tmp) / f"case{k}" for k, n in enumerate(cases)}
         for n, d in dirs.items():
             d.mkdir()
             if cases[n].beads is not None:
                 write_chain_data(cases[n], d / "chain.data")
-        for r in range(args.repeats):
-            order = names[r % len(names):] + names[: r % len(names)]
-            this = {n: run_case(cases[n], dirs[n], args.callgrind) for n in order}
-            for n in names:
-                times[n].append(this[n])
-                ratios[n].append(this[n] / this["one material"])
-            print(f"round {r + 1}/{args.repeats} done", file=sys.stderr, flush=True)
-    what = "loop instructions (median)" if args.callgrind else "loop time (s, median)"
-    lines = [f"{N} beads, pag, 20 kN / 10 us, dt 5 ns, {round(args.t_end / 5e-9)} steps, "
-             f"{args.repeats} interleaved rounds", "",
-             f"| case | {what} | ratio to one material (median [min-max]) |",
-             "|---|---|---|"]
-    for n in names:
-        rs = ratios[n]
-        lines.append(f"| {n} | {statistics.median(times[n]):.4g} | "
-                     f"{statistics.median(rs):.3f} [{min(rs):.3f}-{max(rs):.3f}] |")
+        times, ratios = interleaved(cases, dirs, "one material", args.repeats, args.callgrind)
+    lines = table(f"{N} beads, pag, 20 kN / 10 us, dt 5 ns, {round(args.t_end / 5e-9)} steps, "
+                  f"{args.repeats} interleaved rounds", "one material", times, ratios,
+                  args.callgrind)
     lines.append("")
     for n in ("mixed, twin materials", "mixed"):
         per = [m / o for m, o in zip(times[n], times["one material, data file"], strict=True)]
         lines.append(f"- {n} over one material, both from data files: median "
                      f"{statistics.median(per):.3f} [{min(per):.3f}-{max(per):.3f}]; fastest "
                      f"over fastest {min(times[n]) / min(times['one material, data file']):.3f}")
-    table = "\n".join(lines)
-    print(table)
+    text = "\n".join(lines)
+    print(text)
     if args.out:
-        args.out.write_text(table + "\n")
+        args.out.write_text(text + "\n")
     return 0
 
 

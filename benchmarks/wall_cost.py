@@ -12,13 +12,10 @@ run's in the same round (median [min-max]). Usage::
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import sys
 import tempfile
 from pathlib import Path
 
-from loop_cost import run_case
+from loop_cost import interleaved, parser, table
 
 from granwave.chain.scene import ChainScene
 from granwave.core.material import MATERIALS
@@ -35,39 +32,18 @@ def scenes(t_end: float = T_END) -> dict[str, ChainScene]:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the cases interleaved; print (and write) the markdown table."""
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=5, help="interleaved rounds")
-    ap.add_argument("--t-end", type=float, default=T_END, help="simulated time (s)")
-    ap.add_argument("--out", type=Path, help="write the markdown here")
-    ap.add_argument("--callgrind", action="store_true",
-                    help="count the instructions of the loop (valgrind) instead of timing it; "
-                         "one round suffices (the counts do not vary)")
-    args = ap.parse_args(argv)
+    args = parser(__doc__, T_END).parse_args(argv)
     cases = scenes(args.t_end)
-    names = list(cases)
-    values: dict[str, list[float]] = {n: [] for n in names}
-    ratios: dict[str, list[float]] = {n: [] for n in names}
     with tempfile.TemporaryDirectory() as tmp:
-        for r in range(args.repeats):
-            order = names[r % len(names):] + names[: r % len(names)]
-            this = {n: run_case(cases[n], Path(tmp), args.callgrind) for n in order}
-            for n in names:
-                values[n].append(this[n])
-                ratios[n].append(this[n] / this["no wall"])
-            print(f"round {r + 1}/{args.repeats} done", file=sys.stderr, flush=True)
-    what = "loop instructions (median)" if args.callgrind else "loop time (s, median)"
-    lines = [f"{BEADS} pag beads, 20 kN / 10 us, dt 5 ns, {round(args.t_end / 5e-9)} steps, "
-             f"{args.repeats} interleaved rounds", "",
-             f"| case | {what} | ratio to no wall (median [min-max]) |", "|---|---|---|"]
-    for n in names:
-        rs = ratios[n]
-        lines.append(f"| {n} | {statistics.median(values[n]):.4g} | "
-                     f"{statistics.median(rs):.4f} [{min(rs):.4f}-{max(rs):.4f}] |")
-    table = "\n".join(lines)
-    print(table)
+        dirs = dict.fromkeys(cases, Path(tmp))
+        values, ratios = interleaved(cases, dirs, "no wall", args.repeats, args.callgrind)
+    lines = table(f"{BEADS} pag beads, 20 kN / 10 us, dt 5 ns, {round(args.t_end / 5e-9)} "
+                  f"steps, {args.repeats} interleaved rounds", "no wall", values, ratios,
+                  args.callgrind)
+    text = "\n".join(lines)
+    print(text)
     if args.out:
-        args.out.write_text(table + "\n")
+        args.out.write_text(text + "\n")
     return 0
 
 
