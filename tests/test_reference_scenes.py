@@ -452,3 +452,25 @@ def test_pag_chain_against_rigid_wall_against_lammps(lammps_factory: Callable[..
     wall_peak = peak_force(wall_law, R, wall_alpha)
     assert wall_peak == pytest.approx(ref.wall_peak_force(), rel=1e-5)
     assert impulse == pytest.approx(ref.wall_impulse(), rel=1e-5)
+
+
+@pytest.mark.parametrize("target", [1e-3, 3e-3])
+def test_rule_step_meets_the_target_at_a_wall(lammps_factory: Callable[..., Any],
+                                              tmp_path: Path, target: float) -> None:
+    """The automatic step (``target_error``) judges the bead contacts only, not the wall's
+    (docs/experiments.md, "Limits"): at its step, the 10-bead pag chain against a rigid wall
+    of the test above still gives the wall's peak force and impulse within the target of the
+    reference. Measured: peak 2.7e-5 and 1.9e-4, impulse 1.1e-5 and 5.2e-6 at 1e-3 and 3e-3."""
+    n, t_end = 10, 400e-6
+    dt = ChainScene(n_beads=n, t_end=t_end, target_error=target, wall="rigid").dt
+    lmp = lammps_factory(N=n, model="pag", wall="rigid", dt=dt, t_end=t_end, thermo_every=1000,
+                         out=str(tmp_path))
+    lmp.file(str(INPUTS / "chain.in"))
+    order = np.argsort(lmp.numpy.extract_atom("id"))
+    wall_alpha = float(np.asarray(lmp.numpy.extract_fix("wall", 1, 1))[order][n - 1])
+    model = ChainModel.from_beads([R] * n, "brass", "pag", wall=Wall(), P=20e3, T=10e-6)
+    ref = solve_chain(model, t_end, rtol=1e-11)
+    wall_law = model.contact_law(model.n_contacts - 1)
+    assert peak_force(wall_law, R, wall_alpha) == pytest.approx(ref.wall_peak_force(),
+                                                                rel=target)
+    assert lmp.extract_fix("wall", 0, 1, 1) == pytest.approx(ref.wall_impulse(), rel=target)

@@ -14,8 +14,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from granwave.core.law import ContactLaw, effective_modulus
+from granwave.core.law import ContactLaw
 from granwave.core.material import Material, material
+from granwave.core.wall import RIGID, wall_law
 
 # atom ID of the wall in :meth:`ChainModel.contact_pairs` (LAMMPS' atom IDs start at 1)
 WALL_ID = 0
@@ -105,19 +106,12 @@ class Wall:
 
 def mixed_law(a: Material, b: Material | None, model: str, pag_form: str = "printed",
               thornton_pressure: str = "p_y") -> ContactLaw:
-    """The gran/ep law of a contact between materials ``a`` and ``b`` (None: a rigid wall).
-
-    E* from both (:func:`~granwave.core.law.effective_modulus`; a rigid wall adds no
-    compliance) and the smaller sigma_y, as ``PairGranEP::init_one`` mixes unlike types.
-    """
+    """The gran/ep law of a contact between materials ``a`` and ``b`` (None: a rigid wall):
+    E* from both and the smaller sigma_y, as ``PairGranEP::init_one`` mixes unlike types
+    (:meth:`~granwave.core.material.Material.law`, :func:`~granwave.core.wall.wall_law`)."""
     if b is None:
-        estar = effective_modulus(a.E, a.nu, math.inf, 0.0)
-        sigma_y = a.sigma_y
-    else:
-        estar = effective_modulus(a.E, a.nu, b.E, b.nu)
-        sigma_y = min(a.sigma_y, b.sigma_y)
-    return ContactLaw(model, sigma_y=sigma_y, pag_form=pag_form,
-                      thornton_pressure=thornton_pressure, estar=estar)
+        return wall_law(a, RIGID, model, pag_form, thornton_pressure)
+    return a.law(model, pag_form, other=b, thornton_pressure=thornton_pressure)
 
 
 def law_key(law: ContactLaw) -> tuple[str, str, str, float, float]:

@@ -9,12 +9,14 @@ R* the bead's radius and E* from the bead and the wall.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
+from granwave.core.law import ContactLaw, effective_modulus
 from granwave.core.material import MATERIALS, Material
 from granwave.core.sensors import write_sensors
 
@@ -40,6 +42,27 @@ def check_wall(wall: Wall) -> None:
     if wall is None or wall == RIGID or isinstance(wall, Material):
         return
     raise ValueError(f"wall must be None, {RIGID!r} or a Material, got {wall!r}")
+
+
+def wall_law(bead: Material, wall: Wall, model: str, pag_form: str = "printed",
+             thornton_pressure: str = "p_y") -> ContactLaw:
+    """The law of a bead's contact with ``wall``, as ``fix wall/gran_ep`` takes it from
+    gran/ep: E* from bead and wall (rigid: no compliance) and the smaller sigma_y (rigid: the
+    bead's); R* is the bead's radius.
+
+    Raises
+    ------
+    ValueError
+        For no wall (None).
+    """
+    check_wall(wall)
+    if wall is None:
+        raise ValueError("no wall, so no wall contact law")
+    if isinstance(wall, Material):
+        return bead.law(model, pag_form, other=wall, thornton_pressure=thornton_pressure)
+    return ContactLaw(model, sigma_y=bead.sigma_y, pag_form=pag_form,
+                      thornton_pressure=thornton_pressure,
+                      estar=effective_modulus(bead.E, bead.nu, math.inf, 0.0))
 
 
 def parse_wall(name: str) -> Wall:
