@@ -35,6 +35,10 @@ enum class PagForm : int { PRINTED = 0, CONTINUOUS = 1 };
 // which pressure multiplies the Thornton plastic line and Eq. 6
 enum class ThorntonPressure : int { P_Y = 0, SIGMA_Y = 1 };
 
+// how a record adds the work of one loading step above yield: the integral of the loading
+// curve (Gauss-Legendre), or the trapezoid of the step's end forces (docs/pair_gran_ep.md)
+enum class LoadingWork : int { GAUSS = 0, TRAPEZOID = 1 };
+
 /* ----------------------------------------------------------------------
    names of the enumerators above, in their order: the pair style parses
    them (pair_coeff, pair_style keywords) and the C API hands them to
@@ -44,6 +48,7 @@ enum class ThorntonPressure : int { P_Y = 0, SIGMA_Y = 1 };
 inline constexpr const char *MODEL_NAMES[] = {"pag", "thornton", "hertz"};
 inline constexpr const char *PAG_FORM_NAMES[] = {"printed", "continuous"};
 inline constexpr const char *THORNTON_PRESSURE_NAMES[] = {"p_y", "sigma_y"};
+inline constexpr const char *LOADING_WORK_NAMES[] = {"gauss", "trapezoid"};
 
 // effective modulus E* of two spheres in Hertz contact, 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2;
 // of one material exactly E / (2 (1 - nu^2))
@@ -57,6 +62,7 @@ static_assert(std::size(MODEL_NAMES) == static_cast<int>(Model::HERTZ) + 1);
 static_assert(std::size(PAG_FORM_NAMES) == static_cast<int>(PagForm::CONTINUOUS) + 1);
 static_assert(std::size(THORNTON_PRESSURE_NAMES) ==
               static_cast<int>(ThorntonPressure::SIGMA_Y) + 1);
+static_assert(std::size(LOADING_WORK_NAMES) == static_cast<int>(LoadingWork::TRAPEZOID) + 1);
 
 // index of name in names, or -1
 template <std::size_t N> int name_index(const char *const (&names)[N], const char *name)
@@ -121,8 +127,9 @@ class ContactLaw {
  public:
   ContactLaw() = default;
   ContactLaw(Model model, double estar, double sigma_y, PagForm form = PagForm::PRINTED,
-             ThorntonPressure tp = ThorntonPressure::P_Y) :
-      model_(model), form_(form), estar_(estar), sigma_y_(sigma_y)
+             ThorntonPressure tp = ThorntonPressure::P_Y,
+             LoadingWork lw = LoadingWork::GAUSS) :
+      model_(model), form_(form), loading_work_(lw), estar_(estar), sigma_y_(sigma_y)
   {
     const double py = Pag::PY_OVER_SIGMAY * sigma_y;
     const double r = py / estar;
@@ -262,6 +269,33 @@ class ContactLaw {
   }
 
   /* --------------------------------------------------------------------
+     work a record adds when alpha_max grows from alpha_a (loading force f_a)
+     to alpha_b (loading force f_b): GAUSS the integral, loading_work();
+     TRAPEZOID the same below yield (Hertz, closed form) and, above it, of PAG,
+     (f + f_b)/2 over the step from yield or alpha_a, the rule of velocity
+     Verlet's own work on the beads (Thornton's line: the integral is that)
+  ----------------------------------------------------------------------- */
+
+  double step_work(double rstar, double alpha_a, double f_a, double alpha_b, double f_b) const
+  {
+    if (loading_work_ == LoadingWork::GAUSS || model_ != Model::PAG)
+      return loading_work(rstar, alpha_a, alpha_b);
+    if (alpha_a < 0.0) alpha_a = f_a = 0.0;    // no force, no work, while apart
+    if (alpha_b <= alpha_a) return 0.0;
+    const double ay = ky_ * rstar;
+    double work = 0.0;
+    if (alpha_a < ay) {    // Hertz part: int F = 2/5 F alpha, f_a on the Hertz curve
+      const double top = (alpha_b < ay) ? alpha_b : ay;
+      const double f_top = (alpha_b < ay) ? f_b : kf_ * rstar * rstar;
+      work += 0.4 * (f_top * top - f_a * alpha_a);
+      if (alpha_b <= ay) return work;
+      alpha_a = ay;
+      f_a = f_top;
+    }
+    return work + 0.5 * (f_a + f_b) * (alpha_b - alpha_a);
+  }
+
+  /* --------------------------------------------------------------------
      energy dissipated by a contact whose largest overlap is alpha_max
   ----------------------------------------------------------------------- */
 
@@ -325,6 +359,7 @@ class ContactLaw {
 
   Model model_ = Model::HERTZ;
   PagForm form_ = PagForm::PRINTED;
+  LoadingWork loading_work_ = LoadingWork::GAUSS;
   double estar_ = 0.0, sigma_y_ = 0.0;
   double ky_ = 0.0, kf_ = 0.0;    // alpha_y / R*, F_y / R*^2
   double p0_ = Pag::P0_PRINTED, alpha0_ = Pag::ALPHA0, c5_ = Pag::C5;

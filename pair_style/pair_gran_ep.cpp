@@ -40,6 +40,11 @@ static constexpr int DEFAULT_MAX_CONTACTS = 12;
 static constexpr double DEFAULT_WARN_OVERLAP = 0.2;
 static constexpr double DEFAULT_MAX_OVERLAP = 1.0;
 
+// restart settings: a file written with loading_work trapezoid starts with this marker and
+// the rule's index; with gauss, the default, the marker is left out and the file is the
+// layout from before loading_work existed, byte for byte (it starts with pag_form, >= 0)
+static constexpr int RESTART_LOADING_WORK = -2;
+
 // omega dt of the stiffest contact: warn beyond 0.3 (fewer than ~20 steps per oscillation
 // period, energy errors of order 1e-3), stop beyond 2 (velocity Verlet is unstable)
 static constexpr double WARN_OMEGA_DT = 0.3;
@@ -52,7 +57,8 @@ enum SingleExtra { P_ALPHA = 0, P_ALPHA_MAX, P_FORCE, P_DISSIPATED, P_ALPHA_R, N
 PairGranEP::PairGranEP(LAMMPS *lmp) :
     Pair(lmp), e_mod(nullptr), nu(nullptr), sigma_y(nullptr), estar(nullptr), model(nullptr),
     maxrad(nullptr), laws(nullptr), pag_form(GranWave::PagForm::PRINTED),
-    thornton_pressure(GranWave::ThorntonPressure::P_Y), max_contacts(DEFAULT_MAX_CONTACTS),
+    thornton_pressure(GranWave::ThorntonPressure::P_Y),
+    loading_work(GranWave::LoadingWork::GAUSS), max_contacts(DEFAULT_MAX_CONTACTS),
     warn_overlap(DEFAULT_WARN_OVERLAP), max_overlap(DEFAULT_MAX_OVERLAP), history(nullptr),
     created_history(0), warned_overlap(0), warned_mixing(0), warned_timestep(0), omega_max(0.0),
     worst_overlap{0.0, 0, 0}
@@ -442,6 +448,7 @@ void PairGranEP::settings(int narg, char **arg)
   // a repeated pair_style command re-specifies every setting: start from the defaults
   pag_form = GranWave::PagForm::PRINTED;
   thornton_pressure = GranWave::ThorntonPressure::P_Y;
+  loading_work = GranWave::LoadingWork::GAUSS;
   max_contacts = DEFAULT_MAX_CONTACTS;
   warn_overlap = DEFAULT_WARN_OVERLAP;
   max_overlap = DEFAULT_MAX_OVERLAP;
@@ -463,6 +470,12 @@ void PairGranEP::settings(int narg, char **arg)
         error->all(FLERR, "Pair style gran/ep thornton_pressure must be {}, got {}",
                    GranWave::name_choices(GranWave::THORNTON_PRESSURE_NAMES), val);
       thornton_pressure = static_cast<GranWave::ThorntonPressure>(k);
+    } else if (key == "loading_work") {
+      const int k = GranWave::name_index(GranWave::LOADING_WORK_NAMES, val.c_str());
+      if (k < 0)
+        error->all(FLERR, "Pair style gran/ep loading_work must be {}, got {}",
+                   GranWave::name_choices(GranWave::LOADING_WORK_NAMES), val);
+      loading_work = static_cast<GranWave::LoadingWork>(k);
     } else if (key == "max_contacts") {
       max_contacts = utils::inumeric(FLERR, val, false, lmp);
       if (max_contacts < 1)
@@ -479,7 +492,7 @@ void PairGranEP::settings(int narg, char **arg)
     } else {
       error->all(FLERR,
                  "Unknown pair style gran/ep keyword {}: expected pag_form, thornton_pressure, "
-                 "max_contacts, warn_overlap or max_overlap",
+                 "loading_work, max_contacts, warn_overlap or max_overlap",
                  key);
     }
   }
@@ -657,7 +670,7 @@ double PairGranEP::init_one(int i, int j)
   estar[i][j] = estar[j][i] = es;
   sigma_y[j][i] = sigma_y[i][j] = sy;
   laws[i][j] = laws[j][i] = ContactLaw(static_cast<Model>(m), es, sy, pag_form,
-                                       thornton_pressure);
+                                       thornton_pressure, loading_work);
   return maxrad[i] + maxrad[j];
 }
 
@@ -750,6 +763,11 @@ void PairGranEP::write_restart_settings(FILE *fp)
 {
   const int form = static_cast<int>(pag_form);
   const int tp = static_cast<int>(thornton_pressure);
+  const int lw = static_cast<int>(loading_work);
+  if (loading_work != GranWave::LoadingWork::GAUSS) {
+    fwrite(&RESTART_LOADING_WORK, sizeof(int), 1, fp);
+    fwrite(&lw, sizeof(int), 1, fp);
+  }
   fwrite(&form, sizeof(int), 1, fp);
   fwrite(&tp, sizeof(int), 1, fp);
   fwrite(&max_contacts, sizeof(int), 1, fp);
@@ -761,9 +779,13 @@ void PairGranEP::write_restart_settings(FILE *fp)
 
 void PairGranEP::read_restart_settings(FILE *fp)
 {
-  int form = 0, tp = 0;
+  int form = 0, tp = 0, lw = static_cast<int>(GranWave::LoadingWork::GAUSS);
   if (comm->me == 0) {
     utils::sfread(FLERR, &form, sizeof(int), 1, fp, nullptr, error);
+    if (form == RESTART_LOADING_WORK) {
+      utils::sfread(FLERR, &lw, sizeof(int), 1, fp, nullptr, error);
+      utils::sfread(FLERR, &form, sizeof(int), 1, fp, nullptr, error);
+    }
     utils::sfread(FLERR, &tp, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &max_contacts, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &warn_overlap, sizeof(double), 1, fp, nullptr, error);
@@ -771,11 +793,18 @@ void PairGranEP::read_restart_settings(FILE *fp)
   }
   MPI_Bcast(&form, 1, MPI_INT, 0, world);
   MPI_Bcast(&tp, 1, MPI_INT, 0, world);
+  MPI_Bcast(&lw, 1, MPI_INT, 0, world);
   MPI_Bcast(&max_contacts, 1, MPI_INT, 0, world);
   MPI_Bcast(&warn_overlap, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&max_overlap, 1, MPI_DOUBLE, 0, world);
   pag_form = static_cast<GranWave::PagForm>(form);
   thornton_pressure = static_cast<GranWave::ThorntonPressure>(tp);
+  if (lw < 0 || lw >= static_cast<int>(std::size(GranWave::LOADING_WORK_NAMES)))
+    error->all(FLERR,
+               "Pair gran/ep: the restart file's loading_work is rule {}, which this build "
+               "does not know ({}); rerun from the input script",
+               lw, GranWave::name_choices(GranWave::LOADING_WORK_NAMES));
+  loading_work = static_cast<GranWave::LoadingWork>(lw);
 }
 
 /* ----------------------------------------------------------------------
@@ -820,6 +849,7 @@ bool PairGranEP::wall_law(int itype, double e_wall, double nu_wall, double sigma
   const double es =
       GranWave::effective_modulus(e_mod[itype][itype], nu[itype][itype], e_wall, nu_wall);
   const double sy = MIN(sigma_y[itype][itype], sigma_y_wall);
-  law = ContactLaw(static_cast<Model>(model[itype][itype]), es, sy, pag_form, thornton_pressure);
+  law = ContactLaw(static_cast<Model>(model[itype][itype]), es, sy, pag_form, thornton_pressure,
+                   loading_work);
   return true;
 }

@@ -48,6 +48,7 @@ class PairGranEP : public Pair {
   // settings
   GranWave::PagForm pag_form;
   GranWave::ThorntonPressure thornton_pressure;
+  GranWave::LoadingWork loading_work;
   int max_contacts;
   double warn_overlap, max_overlap;    // thresholds on alpha/R*
 
