@@ -273,7 +273,8 @@ class ContactLaw {
      to alpha_b (loading force f_b): GAUSS the integral, loading_work();
      TRAPEZOID the same below yield (Hertz, closed form) and, above it, of PAG,
      (f + f_b)/2 over the step from yield or alpha_a, the rule of velocity
-     Verlet's own work on the beads (Thornton's line: the integral is that)
+     Verlet's own work on the beads (Thornton's line: the integral is that).
+     f_a, f_b: loading_force() at alpha_a (if > 0) and alpha_b
   ----------------------------------------------------------------------- */
 
   double step_work(double rstar, double alpha_a, double f_a, double alpha_b, double f_b) const
@@ -285,12 +286,11 @@ class ContactLaw {
     const double ay = ky_ * rstar;
     double work = 0.0;
     if (alpha_a < ay) {    // Hertz part: int F = 2/5 F alpha, f_a on the Hertz curve
-      const double top = (alpha_b < ay) ? alpha_b : ay;
-      const double f_top = (alpha_b < ay) ? f_b : kf_ * rstar * rstar;
-      work += 0.4 * (f_top * top - f_a * alpha_a);
-      if (alpha_b <= ay) return work;
+      if (alpha_b <= ay) return 0.4 * (f_b * alpha_b - f_a * alpha_a);
+      work = 0.4 * (kf_ * rstar * rstar * ay - f_a * alpha_a);
+      // from the plastic side of yield, where the printed form's force jumps (by 0.3 %)
       alpha_a = ay;
-      f_a = f_top;
+      f_a = sigma_y_ * M_PI * rstar * ay * pag_shape(1.0);
     }
     return work + 0.5 * (f_a + f_b) * (alpha_b - alpha_a);
   }
