@@ -181,7 +181,7 @@ def test_unknown_keyword(lammps_factory: Factory) -> None:
         lammps_factory(),
         touching_pair(pair="pair_style gran/ep damping 0.1"),
         r"Unknown pair style gran/ep keyword damping: expected pag_form, thornton_pressure, "
-        r"max_contacts, warn_overlap or max_overlap",
+        r"loading_work, max_contacts, warn_overlap or max_overlap",
     )
 
 
@@ -190,6 +190,7 @@ def test_unknown_keyword(lammps_factory: Factory) -> None:
     [
         "pag_form",
         "thornton_pressure",
+        "loading_work",
         "max_contacts",
         "warn_overlap",
         "max_overlap",
