@@ -269,18 +269,20 @@ class ContactLaw {
   }
 
   /* --------------------------------------------------------------------
-     work a record adds when alpha_max grows from alpha_a (loading force f_a)
-     to alpha_b (loading force f_b): GAUSS the integral, loading_work();
-     TRAPEZOID the same below yield (Hertz, closed form) and, above it, of PAG,
-     (f + f_b)/2 over the step from yield or alpha_a, the rule of velocity
-     Verlet's own work on the beads (Thornton's line: the integral is that).
-     f_a, f_b: loading_force() at alpha_a (if > 0) and alpha_b
+     loading_work trapezoid: the work a record adds when alpha_max grows
+     from alpha_a to alpha_b, f_a and f_b being loading_force() there (f_a
+     unused if alpha_a is 0). PAG: the Hertz part below yield in closed form,
+     above it (f + f_b)/2 (alpha_b - alpha) from alpha_a or from the plastic
+     side of yield, the rule of velocity Verlet's own work on the beads;
+     Thornton and Hertz: loading_work(), which that rule is for them
   ----------------------------------------------------------------------- */
 
-  double step_work(double rstar, double alpha_a, double f_a, double alpha_b, double f_b) const
+  bool trapezoid() const { return loading_work_ == LoadingWork::TRAPEZOID; }
+
+  double trapezoid_work(double rstar, double alpha_a, double f_a, double alpha_b,
+                        double f_b) const
   {
-    if (loading_work_ == LoadingWork::GAUSS || model_ != Model::PAG)
-      return loading_work(rstar, alpha_a, alpha_b);
+    if (model_ != Model::PAG) return loading_work(rstar, alpha_a, alpha_b);
     if (alpha_a < 0.0) alpha_a = f_a = 0.0;    // no force, no work, while apart
     if (alpha_b <= alpha_a) return 0.0;
     const double ay = ky_ * rstar;

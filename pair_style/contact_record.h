@@ -69,8 +69,13 @@ namespace Record {
     Branch b;
     bool changed = false;
     if (alpha > rec[ALPHA_MAX]) {
-      b = law.branch(rstar, alpha);
-      rec[WORK] += law.step_work(rstar, rec[ALPHA_MAX], rec[F_MAX], alpha, b.f_max);
+      if (law.trapezoid()) {    // needs the new force first
+        b = law.branch(rstar, alpha);
+        rec[WORK] += law.trapezoid_work(rstar, rec[ALPHA_MAX], rec[F_MAX], alpha, b.f_max);
+      } else {
+        rec[WORK] += law.loading_work(rstar, rec[ALPHA_MAX], alpha);
+        b = law.branch(rstar, alpha);
+      }
       rec[ALPHA_MAX] = b.alpha_max;
       rec[F_MAX] = b.f_max;
       rec[ALPHA_R] = b.alpha_r;
