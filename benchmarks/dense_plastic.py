@@ -8,14 +8,16 @@ and rotated round by round; every ratio is a case's loop (or Pair) time over tha
     ``benchmarks/inputs/dense_plastic.in``: a periodic hexagonal packing of 2000 brass beads,
     just touching, each velocity component drawn in [-2, 2] m/s, 20000 steps of 5 ns, so most
     contacts yield and then unload and reload; cases ``hertz/history``, ``granular``
-    (``pair granular hertz/material``) and ``pag``.
+    (``pair granular hertz/material``), ``pag`` and ``pag trapezoid`` (``loading_work
+    trapezoid``: the loading work by the trapezoid instead of Gauss-Legendre).
 ``chain``
     ``inputs/chain.in`` through ``benchmarks/inputs/chain_variants.in``: 1000 beads hit by the
-    20 kN / 10 us half-sine (``fix halfsine``), 20000 steps; ``hertz/history`` and ``pag``.
+    20 kN / 10 us half-sine (``fix halfsine``), 20000 steps; ``hertz/history``, ``pag`` and
+    ``pag trapezoid``.
 ``hex``
     ``inputs/packing.in`` (through ``benchmarks/inputs/packing_variants.in`` for the built-in
     style): a free hexagonal packing of 101 x 101 rows, the pulse on one bead, 4000 steps;
-    ``hertz/history`` and ``pag``.
+    ``hertz/history``, ``pag`` and ``pag trapezoid``.
 
 Every case runs with ghost velocities (``comm_modify vel yes``), which the built-in styles
 need. ``--plugin NAME=PATH`` (repeatable) times the gran/ep cases once per plugin build, in
@@ -28,10 +30,15 @@ thermo output of one gran/ep case must be identical between builds
 (printed with 17 digits in the dense scene, with 17 in the chain, 10 in the packing): the
 report says whether it is.
 
+``--callgrind`` counts instructions instead (valgrind's callgrind, whole run, each case once:
+free of the timing noise of a shared machine); the dense scene is then 10 x 20 beads (200,
+the same density and contacts per bead) unless ``--dense-size`` says otherwise.
+
 Run from the repository root with the environment that has the lammps wheel and granwave::
 
     .venv/bin/python benchmarks/dense_plastic.py --rounds 5 \
         --plugin before=/tmp/before/granwaveplugin.so --plugin after=installed
+    .venv/bin/python benchmarks/dense_plastic.py --callgrind --scenes dense
 """
 
 from __future__ import annotations
@@ -42,6 +49,7 @@ import os
 import platform
 import re
 import shutil
+import subprocess
 import sys
 import tempfile
 from collections.abc import Sequence
@@ -80,18 +88,25 @@ class Scene:
         ``-var`` settings of every case.
     builtin : dict of str to dict of str to str
         Built-in cases (the baseline first) and their own ``-var`` settings.
-    granep : dict of str to str
-        ``-var`` settings of the gran/ep pag case.
+    granep : dict of str to dict of str to str
+        gran/ep cases (``pag`` first) and their own ``-var`` settings.
     """
 
     name: str
     script: Path
     common: dict[str, str]
     builtin: dict[str, dict[str, str]]
-    granep: dict[str, str]
+    granep: dict[str, dict[str, str]]
 
 
-def make_scenes(names: Sequence[str], work: Path, dense_steps: int) -> list[Scene]:
+def pag_cases(**common: str) -> dict[str, dict[str, str]]:
+    """The gran/ep cases of a scene: pag with either loading-work rule."""
+    return {"pag": {**common, "model": "pag"},
+            "pag trapezoid": {**common, "model": "pag", "loading_work": "trapezoid"}}
+
+
+def make_scenes(names: Sequence[str], work: Path, dense_steps: int,
+                dense_size: tuple[int, int] = (40, 50)) -> list[Scene]:
     """Return the scenes asked for.
 
     Parameters
@@ -102,6 +117,8 @@ def make_scenes(names: Sequence[str], work: Path, dense_steps: int) -> list[Scen
         Directory for the scenes' output files.
     dense_steps : int
         Steps of the dense scene.
+    dense_size : tuple of int
+        Beads per row and rows of the dense scene.
 
     Returns
     -------
@@ -117,9 +134,9 @@ def make_scenes(names: Sequence[str], work: Path, dense_steps: int) -> list[Scen
     every: dict[str, Scene] = {
         "dense": Scene(
             "dense", INPUTS / "dense_plastic.in",
-            {"steps": str(dense_steps)},
+            {"steps": str(dense_steps), "nx": str(dense_size[0]), "ny": str(dense_size[1])},
             {BASELINE: {"pair": "hertz/history", "kn": kn}, "granular": {"pair": "granular"}},
-            {"pair": "gran/ep", "model": "pag"},
+            pag_cases(pair="gran/ep"),
         ),
         "chain": Scene(
             "chain", INPUTS / "chain_variants.in",
@@ -127,14 +144,14 @@ def make_scenes(names: Sequence[str], work: Path, dense_steps: int) -> list[Scen
              "comm_vel": "yes", "thermo_every": "1000", "thermo_digits": "17",
              "out": str(work)},
             {BASELINE: {"pair": "hertz/history", "kn": kn}},
-            {"model": "pag"},
+            pag_cases(),
         ),
         "hex": Scene(
             "hex", INPUTS / "packing_variants.in",
             {"input": str(packing), "nx": str(side), "ny": str(side), "dt": "5e-9",
              "t_end": repr(4000 * 5e-9), "thermo_every": "1000", "out": str(work)},
             {BASELINE: {"pair": "hertz/history", "kn": kn}},
-            {"model": "pag"},
+            pag_cases(),
         ),
     }
     return [every[n] for n in names]
@@ -236,13 +253,15 @@ def run_scene(scene: Scene, runners: dict[str, Runner], rounds: int,
     Returns
     -------
     dict of str to list of Sample
-        Per case (built-in names, then ``pag[BUILD]``), one sample per round.
+        Per case (built-in names, then ``pag[BUILD]``, ``pag trapezoid[BUILD]``), one sample
+        per round.
     """
     first = next(iter(runners))
     cases: list[tuple[str, str, dict[str, str]]] = [
         (name, first, {**scene.common, **extra}) for name, extra in scene.builtin.items()
     ]
-    cases += [(f"pag[{b}]", b, {**scene.common, **scene.granep}) for b in runners]
+    cases += [(f"{g}[{b}]", b, {**scene.common, **extra})
+              for g, extra in scene.granep.items() for b in runners]
     out: dict[str, list[Sample]] = {name: [] for name, _, _ in cases}
     for rnd in range(rounds):
         fresh = {b: plugin_runner(f"{b}-{scene.name}{rnd + 1}",
@@ -289,15 +308,88 @@ def report_scene(scene: Scene, samples: dict[str, list[Sample]]) -> list[str]:
         ratio = [s.loop / b.loop for s, b in zip(runs, base, strict=True)]
         pratio = [s.pair / b.pair for s, b in zip(runs, base, strict=True)]
         lines.append(f"| {name} | {fmt_spread(ns)} | {fmt_spread(ratio)} | {fmt_spread(pratio)} |")
-    builds = [n for n in samples if n.startswith("pag[")]
-    if len(builds) > 1:
-        ref = samples[builds[0]][0].thermo
-        same = all(s.thermo == ref for n in builds for s in samples[n])
-        lines += ["", f"- thermo output of {', '.join(builds)}: "
-                  + ("identical in every round" if same else "DIFFERS")]
-        for n in builds[1:]:
-            r = [s.loop / b.loop for s, b in zip(samples[n], samples[builds[0]], strict=True)]
-            lines.append(f"- {n} / {builds[0]} loop time: {fmt_spread(r)}")
+    notes = []
+    for g in scene.granep:
+        builds = [n for n in samples if n.startswith(f"{g}[")]
+        if len(builds) > 1:
+            ref = samples[builds[0]][0].thermo
+            same = all(s.thermo == ref for n in builds for s in samples[n])
+            notes.append(f"- thermo output of {', '.join(builds)}: "
+                         + ("identical in every round" if same else "DIFFERS"))
+            for n in builds[1:]:
+                r = [s.loop / b.loop for s, b in zip(samples[n], samples[builds[0]], strict=True)]
+                notes.append(f"- {n} / {builds[0]} loop time: {fmt_spread(r)}")
+    if notes:
+        lines += ["", *notes]
+    lines.append("")
+    return lines
+
+
+def count_instructions(scene: Scene, runners: dict[str, Runner],
+                       work: Path) -> dict[str, tuple[float, int]]:
+    """Instructions of every case of a scene, each run once under callgrind.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    runners : dict of str to Runner
+        One per plugin build; the built-in cases use the first.
+    work : Path
+        Directory for logs and callgrind files.
+
+    Returns
+    -------
+    dict of str to tuple of (float, int)
+        Per case: instructions of the whole run (Ir), atom-steps.
+    """
+    first = next(iter(runners))
+    cases = [(name, first, {**scene.common, **extra}) for name, extra in scene.builtin.items()]
+    cases += [(f"{g}[{b}]", b, {**scene.common, **extra})
+              for g, extra in scene.granep.items() for b in runners]
+    out: dict[str, tuple[float, int]] = {}
+    for name, build, variables in cases:
+        tag = f"cg_{scene.name}_" + re.sub(r"[^A-Za-z0-9]+", "_", name)
+        runner = runners[build]
+        counts, log = work / f"{tag}.callgrind", work / f"{tag}.log"
+        cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={counts}", runner.exe,
+               "-in", str(scene.script), "-log", str(log), "-screen", "none", "-nocite"]
+        for key, value in variables.items():
+            cmd += ["-var", key, value]
+        subprocess.run(cmd, cwd=work, env=runner.env, check=True, capture_output=True)
+        total = [line for line in counts.read_text().splitlines()
+                 if line.startswith(("summary:", "totals:"))]
+        m = re.findall(r"Loop time of \S+ on \d+ procs for (\d+) steps with (\d+) atoms",
+                       log.read_text())
+        out[name] = (float(total[-1].split()[1]), int(m[-1][0]) * int(m[-1][1]))
+        print(f"{scene.name} {name}: {out[name][0]:.4g} Ir", file=sys.stderr, flush=True)
+    return out
+
+
+def report_instructions(scene: Scene, counts: dict[str, tuple[float, int]]) -> list[str]:
+    """Markdown table of one scene's instruction counts.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene.
+    counts : dict of str to tuple of (float, int)
+        Output of :func:`count_instructions`.
+
+    Returns
+    -------
+    list of str
+        Lines.
+    """
+    base = counts[BASELINE][0]
+    lines = [
+        f"### {scene.name}: {counts[BASELINE][1]} atom-steps, callgrind (whole run)",
+        "",
+        "| case | Ir | Ir / atom-step | ratio |",
+        "|---|---|---|---|",
+    ]
+    for name, (ir, atom_steps) in counts.items():
+        lines.append(f"| {name} | {ir:.4g} | {ir / atom_steps:.0f} | {ir / base:.3f} |")
     lines.append("")
     return lines
 
@@ -321,6 +413,12 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds (5)")
     parser.add_argument("--dense-steps", type=int, default=20000,
                         help="steps of the dense scene (20000)")
+    parser.add_argument("--dense-size", type=int, nargs=2, default=None, metavar=("NX", "NY"),
+                        help="beads per row and rows of the dense scene (40 50; with "
+                        "--callgrind 10 20)")
+    parser.add_argument("--callgrind", action="store_true",
+                        help="count instructions (each case once under callgrind) instead "
+                        "of timing rounds")
     parser.add_argument("--plugin", action="append", default=[], metavar="NAME=PATH",
                         help="a plugin build to time the gran/ep cases with; PATH 'installed' "
                         "is the installed one (default: installed only)")
@@ -369,13 +467,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"cores, {platform.system()} {platform.release()}; LAMMPS "
             f"{lammps_version(next(iter(runners.values())))}, 1 MPI task",
             *(f"- plugin {r.plugin}" for r in runners.values()),
-            "- ratio: loop (Pair) time over gran/hertz/history's in the same round; "
-            "median [min-max] over rounds",
+            ("- ratio: instructions of the whole run over gran/hertz/history's"
+             if args.callgrind else
+             "- ratio: loop (Pair) time over gran/hertz/history's in the same round; "
+             "median [min-max] over rounds"),
             "",
         ]
-        for scene in make_scenes(args.scenes, work, args.dense_steps):
-            lines += report_scene(scene, run_scene(scene, runners, args.rounds, work))
-        builds_last = [f"pag[{b}]" for b in runners]
+        size = args.dense_size or ((10, 20) if args.callgrind else (40, 50))
+        for scene in make_scenes(args.scenes, work, args.dense_steps, tuple(size)):
+            if args.callgrind:
+                lines += report_instructions(scene, count_instructions(scene, runners, work))
+            else:
+                lines += report_scene(scene, run_scene(scene, runners, args.rounds, work))
+        builds_last = [f"{g}[{b}]" for g in ("pag", "pag trapezoid") for b in runners]
         lines.append(f"goal: pag <= {GOAL}x gran/hertz/history in the dense scene "
                      f"({', '.join(builds_last)})")
     text = "\n".join(lines) + "\n"
