@@ -10,8 +10,8 @@ from granwave.core.store import SceneKind
 # the code between a scene and its stored numbers besides the plugin and chain.in: the scene's
 # -var settings, bead radii and beads data file (and the beads file reader), the run in chunks
 # (and its checkpoints), the dump and log readers, the streaming analysis, a wall's record (and
-# the samples' file format it shares with sensors) and the result's arrays (tests/test_sweep.py checks that chain.run imports no other module that could change
-# them)
+# the samples' file format it shares with sensors) and the result's arrays
+# (tests/test_sweep.py checks that chain.run imports no other module that could change them)
 ANALYSIS = ("granwave.chain.scene", "granwave.chain.run", "granwave.chain.results",
             "granwave.chain.data", "granwave.core.beads",
             "granwave.core.runtime", "granwave.core.checkpoint", "granwave.core.dumps",
