@@ -157,7 +157,7 @@ def test_default_striker_unchanged(tmp_path: Path) -> None:
     assert not {"striker_radius", "striker_material"} & set(default.to_dict())
     assert not {"Rs", "rho_s", "E_s"} & set(default.variables("out"))
     for scene, name in ((default, "default"), (explicit, "explicit")):
-        run_packing(scene, tmp_path / name)
+        run_packing(scene, tmp_path / name, dump=True)
     for f in ("packing.data", "atoms.csv", "contacts.csv", "lammps/contacts.dump",
               "lammps/load0.dump"):
         assert (tmp_path / "default" / f).read_bytes() == (tmp_path / "explicit" / f).read_bytes()

@@ -340,12 +340,14 @@ def run_dir_files(scene: PackingScene, out: Path) -> set[str]:
 
 
 def test_no_per_atom_dump_unless_asked(tmp_path: Path, hex_run: tuple) -> None:
-    """Without atoms_every the run writes its log, the packing, the per-contact dump,
-    atoms0.dump (one snapshot of the packing before the load, for atoms.csv) and load0.dump
-    (one snapshot of the loaded bead and row 0); with it, atoms.dump too (the fixture)."""
+    """Without atoms_every the run writes its log, the packing, the per-contact samples (in
+    binary; the text dump only with --dump), atoms0.dump (one snapshot of the packing before
+    the load, for atoms.csv) and load0.dump (one snapshot of the loaded bead and row 0); with
+    it, atoms.dump too (the fixture)."""
     scene = PackingScene(lattice="hex", across=5, rows=5, load="bead", t_end=5e-6)
     files = run_dir_files(scene, tmp_path)
-    assert files == {"log.lammps", "packing.data", "contacts.dump", "atoms0.dump", "load0.dump"}
+    assert files == {"log.lammps", "packing.data", "contacts.r0.samples", "atoms0.dump",
+                     "load0.dump"}
     for once in ("atoms0.dump", "load0.dump"):
         assert (tmp_path / "lammps" / once).read_text().count("ITEM: TIMESTEP") == 1
     assert (hex_run[1] / "lammps" / "atoms.dump").is_file()

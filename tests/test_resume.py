@@ -30,6 +30,7 @@ from tests.conftest import BIN
 
 GRANWAVE = str(BIN / "granwave")
 MANIFEST = Path("lammps") / "checkpoint.json"
+SPOOL = "contacts.r0.samples"           # rank 0's per-contact samples (granwave.core.samples)
 WALL = ("wall_time_s", "wall_time")
 
 
@@ -49,14 +50,14 @@ def killed_after_checkpoint(args: list[str], out: Path, prefix: tuple[str, ...] 
                             start_new_session=True)
 
     def checkpointed() -> bool:
-        # a checkpoint, and the run's dump already written past it (a kill mid-interval)
+        # a checkpoint, and the run's samples already written past it (a kill mid-interval)
         try:
             manifest = json.loads((out / MANIFEST).read_text())
         except (OSError, ValueError):
             return False
-        dump = out / "lammps" / "contacts.dump"
-        return (manifest["step"] > after and dump.is_file()
-                and dump.stat().st_size > manifest["sizes"]["contacts.dump"])
+        spool = out / "lammps" / SPOOL
+        return (manifest["step"] > after and spool.is_file()
+                and spool.stat().st_size > manifest["sizes"][SPOOL])
 
     try:
         deadline = time.monotonic() + 120
@@ -94,9 +95,9 @@ def check_resumed(args: list[str], tmp_path: Path, every: str, checkpointed: boo
     assert manifest["step"] > 0
     # as a kill during write_restart leaves one: half a restart file, not in the manifest
     (killed / "lammps" / f"checkpoint-{manifest['step'] + 1}.restart").write_bytes(b"\0" * 10)
-    # and as a kill while LAMMPS writes a frame or a thermo line leaves them: half written
-    with open(killed / "lammps" / "contacts.dump", "a") as fh:
-        fh.write("ITEM: TIMESTEP\n999999999\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS")
+    # and as a kill while a sample or a thermo line is written leaves them: half written
+    with open(killed / "lammps" / SPOOL, "ab") as fh:
+        fh.write(np.array([999999999.0, 1.0, 3.0, 1.0]).tobytes())
     with open(killed / "lammps" / "log.lammps", "a") as fh:
         fh.write("999999999 1.0 2.")
     # the command as it was, with --resume (granwave packing needs its --out, the same)

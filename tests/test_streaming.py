@@ -186,7 +186,7 @@ def test_index_grows_in_the_order_met() -> None:
 def test_dump_frames_equal_the_dump(tmp_path: Path) -> None:
     """A real chain run: the streamed results equal a dense matrix read from its dump."""
     scene = ChainScene(n_beads=30, t_end=150e-6, sample_every=20, thermo_every=500)
-    result = run_scene(scene, tmp_path, window_contacts=5)
+    result = run_scene(scene, tmp_path, window_contacts=5, dump=True)
     index = ContactIndex.chain(scene.n_beads)
     steps, rows, lost = [], [], np.zeros(len(index))
     for snap in read_local(tmp_path / "contacts.dump"):

@@ -258,6 +258,12 @@ def _add_scene_options(p: argparse.ArgumentParser, step: Any = None) -> None:
                    help="steps between per-contact force samples")
 
 
+def _add_dump_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--dump", action="store_true",
+                   help="also write the per-contact text dump lammps/contacts.dump (OVITO); "
+                        "the results are taken in-process without it")
+
+
 def _add_checkpoint_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--checkpoint-every", metavar="S", type=_positive_float, default=None,
                    help="write a checkpoint (a LAMMPS restart file in OUT/lammps) every S "
@@ -331,6 +337,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_sensor_option(p, "the mean of each bead's two contact forces (beads 2..N; "
                           "column bead_ID, N)")
     _add_checkpoint_options(p)
+    _add_dump_option(p)
     _add_material_options(p)
 
     p = sub.add_parser("sweep", formatter_class=_Formatter,
@@ -462,6 +469,7 @@ def _add_packing_parser(sub: Any) -> None:
     p.add_argument("--out", metavar="DIR", type=Path, required=True, help="output directory")
     _add_sensor_option(p, "the net force m a on each bead (columns fx_ID,fy_ID, N)")
     _add_checkpoint_options(p)
+    _add_dump_option(p)
     _add_material_options(p)
 
 
@@ -542,7 +550,7 @@ def _packing(args: argparse.Namespace) -> int:
             bar.update(done - bar.n)
 
         result = run_packing(scene, args.out, progress=advance, comm=comm,
-                             checkpoint=checkpoint, sensors=args.sensors or ())
+                             checkpoint=checkpoint, sensors=args.sensors or (), dump=args.dump)
     if result is None:
         return 0
     s = result.summary()
@@ -607,7 +615,7 @@ def _chain(args: argparse.Namespace) -> int:
     # to the sensor beads' contacts
     window = max(WINDOW_CONTACTS, *args.contacts, *sensors)
     result = run_with_progress(scene, args.out / "lammps", f"chain, {scene.n_beads} beads",
-                               window_contacts=window, checkpoint=checkpoint)
+                               window_contacts=window, checkpoint=checkpoint, dump=args.dump)
     wall = time.perf_counter() - start
     summary = {
         "scene": scene.to_dict(),

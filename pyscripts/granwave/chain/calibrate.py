@@ -20,7 +20,7 @@ def final_peaks(scene: ChainScene, workdir: str | Path) -> Peaks:
     """The :class:`Peaks` of a chain run written into ``workdir``."""
     assert scene.dt is not None
     index = ContactIndex.chain(scene.n_beads)
-    last, settled = final_alpha_max(Path(workdir) / "contacts.dump", index, scene.dt,
+    last, settled = final_alpha_max(Path(workdir), index, scene.dt,
                                     scene.t_end)
     r = np.asarray(scene.radii(), dtype=float)
     return compared(scene.law(), index.pairs, reduced(r[:-1], r[1:]), last, settled)

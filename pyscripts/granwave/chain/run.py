@@ -2,7 +2,8 @@
 
 The chain is defined once, in ``inputs/chain.in``: this module only sets its variables, runs
 it in chunks (for progress output, :func:`granwave.core.runtime.run_input`) and reads back the
-thermo log and the per-contact dump, frame by frame (:mod:`granwave.core.streaming`).
+thermo log and the per-contact samples it took in-process (:mod:`granwave.core.samples`),
+frame by frame (:mod:`granwave.core.streaming`).
 """
 
 from __future__ import annotations
@@ -18,10 +19,10 @@ from granwave.chain.scene import ChainScene
 from granwave.core.alerts import PulseStepsWarning
 from granwave.core.checkpoint import Checkpointing
 from granwave.core.contacts import ContactIndex
-from granwave.core.dumps import contact_frames
 from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
+from granwave.core.samples import read_samples, sample_frames, sample_variables
 from granwave.core.streaming import analyse_contacts
 
 # contacts whose whole force history a result keeps (for figures), by default
@@ -36,6 +37,7 @@ def run_scene(
     window_contacts: int | None = WINDOW_CONTACTS,
     comm: Any = None,
     checkpoint: Checkpointing | None = None,
+    dump: bool = False,
 ) -> ChainResult:
     """Run one chain scene in-process.
 
@@ -59,6 +61,9 @@ def run_scene(
     checkpoint : Checkpointing, optional
         Write checkpoints into ``workdir`` during the run, or resume from the last one
         (:func:`granwave.core.runtime.run_input`).
+    dump : bool
+        Also write the per-contact text dump ``contacts.dump`` (for OVITO and other readers);
+        the results are taken in-process either way (:mod:`granwave.core.samples`).
 
     Returns
     -------
@@ -71,16 +76,18 @@ def run_scene(
     # at a step the rule chose for target_error, fix halfsine's "fewer than 20 steps per
     # pulse" warning does not apply: the rule has accounted for the pulse's shape
     quiet = (PulseStepsWarning,) if scene.target_error is not None else ()
-    version = run_input(input_path("chain.in"), scene.variables(str(work)), scene.steps,
+    variables = {**scene.variables(str(work)), **sample_variables(dump)}
+    version = run_input(input_path("chain.in"), variables, scene.steps,
                         work / "log.lammps", progress, chunks,
                         comm=comm, t_end=scene.t_end if scene.adaptive else None, quiet=quiet,
-                        checkpoint=checkpoint)
+                        checkpoint=checkpoint, samples=True)
     return _collect(scene, work, version, window_contacts)
 
 
 def run_with_progress(scene: ChainScene, workdir: str | Path, label: str,
                       window_contacts: int | None = WINDOW_CONTACTS,
-                      checkpoint: Checkpointing | None = None) -> ChainResult:
+                      checkpoint: Checkpointing | None = None, dump: bool = False,
+                      ) -> ChainResult:
     """:func:`run_scene` with a progress bar over the time steps (on stderr, terminals only)."""
     with tqdm(total=scene.steps, desc=label, unit="step", unit_scale=True,
               disable=None) as bar:
@@ -88,15 +95,16 @@ def run_with_progress(scene: ChainScene, workdir: str | Path, label: str,
             bar.update(done - bar.n)
 
         return run_scene(scene, workdir, progress=advance, window_contacts=window_contacts,
-                         checkpoint=checkpoint)
+                         checkpoint=checkpoint, dump=dump)
 
 
 def _collect(scene: ChainScene, work: Path, version: int, window_contacts: int | None,
              ) -> ChainResult:
     index = ContactIndex.chain(scene.n_beads)
-    dump = work / "contacts.dump"
+    samples = read_samples(work)
+    dt = None if scene.adaptive else scene.dt
     # with the largest overlaps, read as the packing reads them (for contacts.csv)
-    analysed = analyse_contacts(lambda: contact_frames(dump, index, scene.dt), index.pairs,
+    analysed = analyse_contacts(lambda: sample_frames(samples, index, dt), index.pairs,
                                 window_contacts=window_contacts, overlaps=True)
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
     return ChainResult.from_analysis(scene, analysed, contact_positions(scene.radii()), thermo,

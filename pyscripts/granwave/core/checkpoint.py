@@ -75,8 +75,8 @@ def identity(variables: dict[str, str], work: Path) -> dict[str, str]:
 
 
 def _tracked(work: Path) -> list[Path]:
-    """The files a run appends to: its log and its dumps."""
-    return sorted([*work.glob("*.dump"), work / "log.lammps"])
+    """The files a run appends to: its log, its dumps and its ranks' sample spools."""
+    return sorted([*work.glob("*.dump"), *work.glob("*.samples"), work / "log.lammps"])
 
 
 def write(lmp: Any, work: Path, variables: dict[str, str], every: float, rank: int = 0,

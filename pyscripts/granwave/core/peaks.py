@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_frames
 from granwave.core.law import ContactLaw
+from granwave.core.samples import read_samples, sample_frames
 from granwave.core.streaming import LargestOverlap
 
 # a contact's peak is final when its alpha_max at this fraction of t_end is its last one
@@ -88,12 +89,17 @@ def final(early: ArrayLike, last: ArrayLike) -> NDArray[np.bool_]:
     return (early >= last) & (last > 0)
 
 
-def final_alpha_max(dump: str | Path, index: ContactIndex, dt: float, t_end: float
+def final_alpha_max(source: str | Path, index: ContactIndex, dt: float, t_end: float
                     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """The largest alpha_max of each contact of ``index`` over a per-contact dump (0 if never
-    listed), and whether its peak is :func:`final` (one pass over the dump)."""
-    seen = LargestOverlap(len(index), until=FINAL_BEFORE * t_end).run(
-        contact_frames(dump, index, dt))
+    """The largest alpha_max of each contact of ``index`` over a run's per-contact samples (0
+    if never listed), and whether its peak is :func:`final` (one pass over the samples).
+
+    ``source`` is a per-contact dump, or a run's directory holding its in-process samples
+    (:mod:`granwave.core.samples`).
+    """
+    frames = (sample_frames(read_samples(Path(source)), index, dt) if Path(source).is_dir()
+              else contact_frames(source, index, dt))
+    seen = LargestOverlap(len(index), until=FINAL_BEFORE * t_end).run(frames)
     last = np.asarray(seen["alpha_max"])
     return last, final(np.asarray(seen["alpha_max_until"]), last)
 

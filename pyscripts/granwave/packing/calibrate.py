@@ -36,7 +36,7 @@ def final_peaks(result: PackingResult, workdir: str | Path, dt: float) -> Peaks:
     radius = bead_radii(result)
     pairs = result.contacts.pairs
     rstar = np.array([reduced(radius[int(i)], radius[int(j)]) for i, j in pairs])
-    last, settled = final_alpha_max(Path(workdir) / "lammps" / "contacts.dump",
+    last, settled = final_alpha_max(Path(workdir) / "lammps",
                                     ContactIndex(pairs), dt, result.scene.t_end)
     return compared(result.scene.law(), pairs, rstar, last, settled)
 

@@ -1,9 +1,9 @@
 """Run a packing scene through ``inputs/packing.in`` in-process, serially or across MPI ranks.
 
 Under ``mpiexec -n N`` every rank calls :func:`run_packing` with the same scene and an mpi4py
-communicator: one LAMMPS runs across the ranks, and rank 0 alone reads the dumps, analyses
-them (frame by frame, :mod:`granwave.core.streaming`) and writes the files; the other ranks
-return None.
+communicator: one LAMMPS runs across the ranks, each rank spools its per-contact samples
+(:mod:`granwave.core.samples`), and rank 0 alone merges them, analyses them (frame by frame,
+:mod:`granwave.core.streaming`) and writes the files; the other ranks return None.
 """
 
 from __future__ import annotations
@@ -19,10 +19,11 @@ from typing import Any
 from granwave.core.alerts import PulseStepsWarning
 from granwave.core.checkpoint import Checkpointing
 from granwave.core.contacts import ContactIndex
-from granwave.core.dumps import contact_frames, read_atoms
+from granwave.core.dumps import read_atoms
 from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
+from granwave.core.samples import read_samples, sample_frames, sample_variables
 from granwave.core.sensors import write_sensors
 from granwave.core.streaming import analyse_contacts
 from granwave.packing.prepare import Preparation, prepare
@@ -44,6 +45,7 @@ def run_packing(
     chunks: int = 20,
     checkpoint: Checkpointing | None = None,
     sensors: Sequence[int] = (),
+    dump: bool = False,
 ) -> PackingResult | None:
     """Run one packing scene and write its files into ``out``.
 
@@ -73,6 +75,9 @@ def run_packing(
         Sensor beads (atom IDs, 1..grains): ``out/sensors.csv`` gets ``time_s`` and
         ``fx_ID,fy_ID`` of each, their net force m a, at every per-contact sample
         (:mod:`granwave.packing.sensors`).
+    dump : bool
+        Also write the per-contact text dump ``out/lammps/contacts.dump`` (OVITO); the results
+        are taken in-process either way (:mod:`granwave.core.samples`, gathered over ranks).
 
     Returns
     -------
@@ -100,12 +105,13 @@ def run_packing(
         if comm is not None:
             comm.Barrier()
     start = time.perf_counter()
-    variables = {**scene.variables(str(work), packing), **sensor_variables(sensors)}
+    variables = {**scene.variables(str(work), packing), **sensor_variables(sensors),
+                 **sample_variables(dump)}
     version = run_input(input_path("packing.in"), variables,
                         scene.steps, work / "log.lammps", progress if rank == 0 else None,
                         chunks, comm, t_end=scene.t_end if scene.adaptive else None,
                         quiet=(PulseStepsWarning,) if scene.target_error is not None else (),
-                        checkpoint=checkpoint)
+                        checkpoint=checkpoint, samples=True)
     wall = time.perf_counter() - start
     if rank != 0:
         return None
@@ -133,12 +139,12 @@ def collect(scene: PackingScene, work: Path, version: int, ranks: int = 1,
     """Read a finished run's files in ``work`` into a :class:`PackingResult`."""
     (frame,) = list(read_atoms(work / "atoms0.dump"))
     atoms = {name: frame.column(name) for name in ("id", "x", "y", "z", "radius")}
-    dump = work / "contacts.dump"
+    samples = read_samples(work)
+    dt = None if scene.adaptive else scene.dt
     index = ContactIndex(grow=True)
-    for _ in contact_frames(dump, index, scene.dt):    # find every contact that ever touched
-        pass
+    index.columns(samples.rows[:, 0], samples.rows[:, 1])  # every contact that ever touched
     index.grow = False
-    analysed = analyse_contacts(lambda: contact_frames(dump, index, scene.dt), index.pairs,
+    analysed = analyse_contacts(lambda: sample_frames(samples, index, dt), index.pairs,
                                 window_contacts=0, overlaps=True)
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
     (load0,) = list(read_atoms(work / "load0.dump"))
