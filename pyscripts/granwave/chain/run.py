@@ -22,7 +22,7 @@ from granwave.core.contacts import ContactIndex
 from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
-from granwave.core.samples import read_samples, sample_frames, sample_variables
+from granwave.core.samples import SampleFrames, read_samples, sample_variables
 from granwave.core.streaming import analyse_contacts
 
 # contacts whose whole force history a result keeps (for figures), by default
@@ -104,7 +104,7 @@ def _collect(scene: ChainScene, work: Path, version: int, window_contacts: int |
     samples = read_samples(work)
     dt = None if scene.adaptive else scene.dt
     # with the largest overlaps, read as the packing reads them (for contacts.csv)
-    analysed = analyse_contacts(lambda: sample_frames(samples, index, dt), index.pairs,
+    analysed = analyse_contacts(SampleFrames(samples, index, dt), index.pairs,
                                 window_contacts=window_contacts, overlaps=True)
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
     return ChainResult.from_analysis(scene, analysed, contact_positions(scene.radii()), thermo,

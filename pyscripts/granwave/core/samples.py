@@ -3,10 +3,10 @@
 With ``-var samples 1`` the granwave inputs define ``fix samples all external pf/callback
 ${dump_every} ...``: every ``dump_every`` steps LAMMPS calls :meth:`SampleSpool.callback`,
 which takes the per-contact computes ``pid`` (patom1 patom2) and ``contact`` (p1..p5 of
-``pair gran/ep``) of its rank through ``lmp.numpy.extract_compute`` and appends them, as
-float64, to its rank's spool file ``contacts.r<rank>.samples``. A record is one sample:
-``step, time, rows`` then ``rows`` x (id1, id2, alpha_max, force, dissipated), written in one
-``write`` (a checkpoint's recorded size is always a record boundary).
+``pair gran/ep``) of its rank through the C library and appends them, as float64, to its
+rank's spool file ``contacts.r<rank>.samples``. A record is one sample: ``step, time, rows``,
+then the ``rows`` x 2 IDs and the ``rows`` x 5 values, written in one ``write`` (a
+checkpoint's recorded size is always a record boundary).
 
 :func:`read_samples` merges the ranks' spools into the snapshots ``dump local`` would have
 written (rows in rank order, each step once) and :func:`sample_frames` turns them into the
@@ -16,7 +16,9 @@ frames of the streaming analysis, with the values rounded as the dump rounds the
 
 from __future__ import annotations
 
+import ctypes
 import os
+import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,13 +32,18 @@ from granwave.core.streaming import Frame
 
 FloatArray = NDArray[np.float64]
 
-# what a spool row holds, from the computes pid (c_pid[1..2]) and contact (c_contact[2..4])
+# what a merged row holds, from the computes pid (c_pid[1..2]) and contact (c_contact[2..4])
 SPOOL_COLUMNS = ("id1", "id2", "alpha_max", "force", "dissipated")
+# the columns of compute contact (pair/local p1..p5: alpha, alpha_max, force, dissipated,
+# alpha_r), all spooled
+CONTACT_WIDTH = 5
 # the significant digits of the inputs' dump_modify contacts format float %.12g, and of the
 # ITEM: TIME line of a dump (written with 16)
 DUMP_DIGITS = 12
 TIME_DIGITS = 16
 SUFFIX = ".samples"
+# values per array of a block of frames built at once by sample_frames (8 bytes each)
+BLOCK_VALUES = 2_000_000
 # the powers of ten exact in double: 10**k for k <= 22
 _TENS = np.array([float(10**k) for k in range(23)])
 
@@ -55,6 +62,9 @@ def spool_path(work: Path, rank: int) -> Path:
 class SampleSpool:
     """The callback of ``fix samples`` on one rank: each sample appended to its spool file.
 
+    The callback reads the computes' arrays through the C library directly (two calls per
+    compute, no numpy views): it runs inside LAMMPS' time-step loop, once per sample.
+
     Parameters
     ----------
     work : Path
@@ -68,12 +78,41 @@ class SampleSpool:
     def __init__(self, work: Path, rank: int = 0, resume: bool = False) -> None:
         self.path = spool_path(work, rank)
         self.resume = resume
-        self.lmp: Any = None
         self.fh: Any = None
 
     def attach(self, lmp: Any) -> None:
         """Open the spool and hand :meth:`callback` to ``fix samples`` of ``lmp``."""
-        self.lmp = lmp
+        from lammps.constants import (  # noqa: PLC0415
+            LMP_SIZE_ROWS,
+            LMP_STYLE_LOCAL,
+            LMP_TYPE_ARRAY,
+        )
+
+        lib = lmp.lib
+        sizes = lib["lammps_extract_compute"]         # a function object of its own per type
+        sizes.restype = ctypes.POINTER(ctypes.c_int)
+        arrays = lib["lammps_extract_compute"]
+        arrays.restype = ctypes.POINTER(ctypes.POINTER(ctypes.c_double))
+        thermo = lib["lammps_get_thermo"]
+        thermo.restype = ctypes.c_double
+        handle = lmp.lmp
+
+        def rows() -> int:
+            n = int(sizes(handle, b"contact", LMP_STYLE_LOCAL, LMP_SIZE_ROWS)[0])
+            ids = int(sizes(handle, b"pid", LMP_STYLE_LOCAL, LMP_SIZE_ROWS)[0])
+            if ids != n:
+                raise RuntimeError(f"fix samples: compute pid lists {ids} pairs, compute "
+                                   f"contact {n}: they must list the same pairs")
+            return n
+
+        def block(compute: bytes, n: int, width: int) -> bytes:
+            ptr = arrays(handle, compute, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)
+            if not ptr:
+                raise RuntimeError(f"fix samples: no local compute {compute.decode()}")
+            return ctypes.string_at(ptr[0], n * width * 8)
+
+        self._rows, self._block = rows, block
+        self._time = lambda: float(thermo(handle, b"time"))
         self.fh = open(self.path, "ab" if self.resume else "wb", buffering=0)  # noqa: SIM115
         lmp.set_fix_external_callback("samples", self.callback)
 
@@ -87,25 +126,12 @@ class SampleSpool:
                  f: FloatArray) -> None:
         """Append this rank's per-contact rows at ``step``; the forces fix external would add
         are zero."""
-        from lammps.constants import (  # noqa: PLC0415
-            LMP_SIZE_ROWS,
-            LMP_STYLE_LOCAL,
-            LMP_TYPE_ARRAY,
-        )
-
         f[:] = 0.0
-        lmp = self.lmp
-        rows = int(lmp.extract_compute("contact", LMP_STYLE_LOCAL, LMP_SIZE_ROWS) or 0)
-        block = np.empty((rows, len(SPOOL_COLUMNS)))
-        if rows:
-            pid = lmp.numpy.extract_compute("pid", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)
-            values = lmp.numpy.extract_compute("contact", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)
-            block[:, 0:2] = pid[:rows]
-            block[:, 2:5] = values[:rows, 1:4]      # p2 alpha_max, p3 force, p4 dissipated
-        time = lmp.extract_global("atime") + (step - lmp.extract_global("atimestep")) * \
-            lmp.extract_global("dt")
-        head = np.array([step, time, rows], dtype=np.float64)
-        self.fh.write(head.tobytes() + block.tobytes())
+        n = self._rows()
+        head = struct.pack("3d", step, self._time(), n)
+        body = (self._block(b"pid", n, 2) + self._block(b"contact", n, CONTACT_WIDTH)
+                if n else b"")
+        self.fh.write(head + body)
 
 
 def remove_spools(work: Path) -> None:
@@ -128,18 +154,20 @@ class Samples:
 def _records(path: Path) -> list[tuple[int, float, NDArray[np.float64]]]:
     """The records of one spool file: step, time and rows."""
     data = np.fromfile(path, dtype=np.float64)
-    width = len(SPOOL_COLUMNS)
     out = []
     at = 0
     while at < data.size:
         if at + 3 > data.size:
             raise ValueError(f"{path}: truncated record header at value {at}")
         step, time, rows = data[at:at + 3]
-        n = int(rows) * width
-        if at + 3 + n > data.size:
+        n = int(rows)
+        end = at + 3 + n * (2 + CONTACT_WIDTH)
+        if end > data.size:
             raise ValueError(f"{path}: the record of step {int(step)} is truncated")
-        out.append((int(step), float(time), data[at + 3:at + 3 + n].reshape(-1, width)))
-        at += 3 + n
+        pid = data[at + 3:at + 3 + 2 * n].reshape(n, 2)
+        contact = data[at + 3 + 2 * n:end].reshape(n, CONTACT_WIDTH)
+        out.append((int(step), float(time), np.column_stack([pid, contact[:, 1:4]])))
+        at = end
     return out
 
 
@@ -215,10 +243,11 @@ def round_like_dump(x: FloatArray, digits: int = DUMP_DIGITS) -> FloatArray:
     return out
 
 
-def sample_frames(samples: Samples, index: ContactIndex, dt: float | None,
-                  round_values: bool = True) -> Iterator[Frame]:
+class SampleFrames:
     """The snapshots of :func:`read_samples` as streaming-analysis frames, as
-    :func:`granwave.core.dumps.contact_frames` makes them of a dump.
+    :func:`granwave.core.dumps.contact_frames` makes them of a dump: each call gives a fresh
+    iterator over them (the analysis passes over them three times; the columns and the
+    rounding are found once).
 
     Parameters
     ----------
@@ -234,28 +263,45 @@ def sample_frames(samples: Samples, index: ContactIndex, dt: float | None,
         Round the values as the inputs' dump does (%.12g), so that the results equal those
         of the dump bit for bit; False keeps LAMMPS' exact doubles.
     """
-    rows = samples.rows
-    columns, found = index.columns(rows[:, 0], rows[:, 1])
-    col = np.full(rows.shape[0], -1, dtype=np.int64)
-    col[found] = columns
-    values = rows[:, 2:5]
-    if round_values:
-        values = round_like_dump(values)
-    times = (samples.steps * dt if dt is not None
-             else np.array([float(f"{t:.{TIME_DIGITS}g}") for t in samples.times.tolist()]))
-    n = len(index)
-    for j in range(samples.steps.size):
-        a, b = int(samples.start[j]), int(samples.start[j + 1])
-        keep = col[a:b] >= 0
-        k = col[a:b][keep]
-        v = values[a:b][keep]
-        force = np.zeros(n)
-        dissipated = np.full(n, np.nan)
-        alpha_max = np.full(n, np.nan)
-        force[k] = v[:, 1]
-        dissipated[k] = v[:, 2]
-        alpha_max[k] = v[:, 0]
-        yield Frame(j, float(times[j]), force, dissipated, alpha_max)
+
+    def __init__(self, samples: Samples, index: ContactIndex, dt: float | None,
+                 round_values: bool = True) -> None:
+        rows = samples.rows
+        columns, found = index.columns(rows[:, 0], rows[:, 1])
+        self.col = np.full(rows.shape[0], -1, dtype=np.int64)
+        self.col[found] = columns
+        self.values = round_like_dump(rows[:, 2:5]) if round_values else rows[:, 2:5]
+        self.times = (samples.steps * dt if dt is not None else
+                      np.array([float(f"{t:.{TIME_DIGITS}g}") for t in samples.times.tolist()]))
+        self.start = samples.start
+        self.n = len(index)
+
+    def __call__(self) -> Iterator[Frame]:
+        n, frames = self.n, self.times.size
+        sizes = np.diff(self.start)
+        # frames are filled a block at a time (one scatter per block), its memory bounded
+        per_block = max(1, BLOCK_VALUES // max(1, n))
+        for j0 in range(0, frames, per_block):
+            j1 = min(frames, j0 + per_block)
+            a, b = int(self.start[j0]), int(self.start[j1])
+            frame = np.repeat(np.arange(j1 - j0), sizes[j0:j1])
+            keep = self.col[a:b] >= 0
+            at, k, v = frame[keep], self.col[a:b][keep], self.values[a:b][keep]
+            force = np.zeros((j1 - j0, n))
+            dissipated = np.full((j1 - j0, n), np.nan)
+            alpha_max = np.full((j1 - j0, n), np.nan)
+            force[at, k] = v[:, 1]
+            dissipated[at, k] = v[:, 2]
+            alpha_max[at, k] = v[:, 0]
+            for j in range(j1 - j0):
+                yield Frame(j0 + j, float(self.times[j0 + j]), force[j], dissipated[j],
+                            alpha_max[j])
+
+
+def sample_frames(samples: Samples, index: ContactIndex, dt: float | None,
+                  round_values: bool = True) -> Iterator[Frame]:
+    """One pass of :class:`SampleFrames` over the samples."""
+    return SampleFrames(samples, index, dt, round_values)()
 
 
 def spool_sizes(work: Path) -> dict[str, int]:

@@ -23,7 +23,7 @@ from granwave.core.dumps import read_atoms
 from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
-from granwave.core.samples import read_samples, sample_frames, sample_variables
+from granwave.core.samples import SampleFrames, read_samples, sample_variables
 from granwave.core.sensors import write_sensors
 from granwave.core.streaming import analyse_contacts
 from granwave.packing.prepare import Preparation, prepare
@@ -144,7 +144,7 @@ def collect(scene: PackingScene, work: Path, version: int, ranks: int = 1,
     index = ContactIndex(grow=True)
     index.columns(samples.rows[:, 0], samples.rows[:, 1])  # every contact that ever touched
     index.grow = False
-    analysed = analyse_contacts(lambda: sample_frames(samples, index, dt), index.pairs,
+    analysed = analyse_contacts(SampleFrames(samples, index, dt), index.pairs,
                                 window_contacts=0, overlaps=True)
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
     (load0,) = list(read_atoms(work / "load0.dump"))
