@@ -8,12 +8,13 @@ from granwave.chain.scene import ChainScene
 from granwave.core.store import SceneKind
 
 # the code between a scene and its stored numbers besides the plugin and chain.in: the scene's
-# -var settings and bead radii, the run in chunks (and its checkpoints), the dump and log
-# readers, the streaming analysis and the result's arrays (tests/test_sweep.py checks that
-# chain.run imports no other module that could change them)
+# -var settings and bead radii, the run in chunks (and its checkpoints), the in-process
+# samples, the log reader, the streaming analysis and the result's arrays
+# (tests/test_sweep.py checks that chain.run imports no other module that could change them)
 ANALYSIS = ("granwave.chain.scene", "granwave.chain.run", "granwave.chain.results",
-            "granwave.core.runtime", "granwave.core.checkpoint", "granwave.core.dumps",
-            "granwave.core.logs", "granwave.core.contacts", "granwave.core.streaming")
+            "granwave.core.runtime", "granwave.core.checkpoint",
+            "granwave.core.logs", "granwave.core.contacts", "granwave.core.streaming",
+            "granwave.core.samples")
 
 CHAIN = SceneKind(name="chain", scene_type=ChainScene, result_type=ChainResult, run=run_scene,
                   input_name="chain.in", analysis=ANALYSIS)
