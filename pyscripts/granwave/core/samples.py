@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from granwave.core.contacts import ContactIndex
-from granwave.core.streaming import Frame
+from granwave.core.streaming import Block, Frame
 
 FloatArray = NDArray[np.float64]
 
@@ -79,6 +79,7 @@ class SampleSpool:
         self.path = spool_path(work, rank)
         self.resume = resume
         self.fh: Any = None
+        self.error: Exception | None = None
 
     def attach(self, lmp: Any) -> None:
         """Open the spool and hand :meth:`callback` to ``fix samples`` of ``lmp``."""
@@ -87,6 +88,7 @@ class SampleSpool:
             LMP_STYLE_LOCAL,
             LMP_TYPE_ARRAY,
         )
+        from lammps.core import ExceptionCheck  # noqa: PLC0415
 
         lib = lmp.lib
         sizes = lib["lammps_extract_compute"]         # a function object of its own per type
@@ -114,24 +116,43 @@ class SampleSpool:
         self._rows, self._block = rows, block
         self._time = lambda: float(thermo(handle, b"time"))
         self.fh = open(self.path, "ab" if self.resume else "wb", buffering=0)  # noqa: SIM115
-        lmp.set_fix_external_callback("samples", self.callback)
+        # handed to the C library as it is (lammps' own wrapper would build three numpy views
+        # per call); kept referenced while LAMMPS may call it
+        self._cfunc = lmp.FIX_EXTERNAL_CALLBACK_FUNC(self.callback)
+        with ExceptionCheck(lmp):
+            lib.lammps_set_fix_external_callback(handle, b"samples", self._cfunc, None)
 
     def close(self) -> None:
-        """Close the spool file."""
+        """Close the spool file.
+
+        Raises
+        ------
+        RuntimeError
+            If a callback failed (ctypes does not pass an exception out of a callback: the
+            first one is kept and raised here, after the run).
+        """
         if self.fh is not None:
             self.fh.close()
             self.fh = None
+        if self.error is not None:
+            raise RuntimeError(f"fix samples failed during the run: {self.error}") \
+                from self.error
 
-    def callback(self, _caller: Any, step: int, _nlocal: int, _tag: Any, _x: Any,
-                 f: FloatArray) -> None:
-        """Append this rank's per-contact rows at ``step``; the forces fix external would add
-        are zero."""
-        f[:] = 0.0
-        n = self._rows()
-        head = struct.pack("3d", step, self._time(), n)
-        body = (self._block(b"pid", n, 2) + self._block(b"contact", n, CONTACT_WIDTH)
-                if n else b"")
-        self.fh.write(head + body)
+    def callback(self, _caller: Any, step: int, nlocal: int, _tag: Any, _x: Any,
+                 fext: Any) -> None:
+        """Append this rank's per-contact rows at ``step``; zero the forces fix external
+        would add."""
+        try:
+            if nlocal:
+                ctypes.memset(fext[0], 0, nlocal * 3 * 8)
+            n = self._rows()
+            head = struct.pack("3d", step, self._time(), n)
+            body = (self._block(b"pid", n, 2) + self._block(b"contact", n, CONTACT_WIDTH)
+                    if n else b"")
+            self.fh.write(head + body)
+        except Exception as exc:  # noqa: BLE001  (raised by close, after the run)
+            if self.error is None:
+                self.error = exc
 
 
 def remove_spools(work: Path) -> None:
@@ -151,8 +172,9 @@ class Samples:
     rows: FloatArray
 
 
-def _records(path: Path) -> list[tuple[int, float, NDArray[np.float64]]]:
-    """The records of one spool file: step, time and rows."""
+def _records(path: Path) -> tuple[FloatArray, list[tuple[int, float, int, int]]]:
+    """The values of one spool file, and its records: step, time, where the record's IDs
+    start in the values, and its rows."""
     data = np.fromfile(path, dtype=np.float64)
     out = []
     at = 0
@@ -164,11 +186,9 @@ def _records(path: Path) -> list[tuple[int, float, NDArray[np.float64]]]:
         end = at + 3 + n * (2 + CONTACT_WIDTH)
         if end > data.size:
             raise ValueError(f"{path}: the record of step {int(step)} is truncated")
-        pid = data[at + 3:at + 3 + 2 * n].reshape(n, 2)
-        contact = data[at + 3 + 2 * n:end].reshape(n, CONTACT_WIDTH)
-        out.append((int(step), float(time), np.column_stack([pid, contact[:, 1:4]])))
+        out.append((int(step), float(time), at + 3, n))
         at = end
-    return out
+    return data, out
 
 
 def read_samples(work: Path) -> Samples:
@@ -187,20 +207,34 @@ def read_samples(work: Path) -> Samples:
                    key=lambda p: int(p.name.removeprefix("contacts.r").removesuffix(SUFFIX)))
     if not paths:
         raise ValueError(f"no per-contact samples (contacts.r*{SUFFIX}) in {work}")
-    merged: dict[int, tuple[float, list[FloatArray]]] = {}
+    values, base = [], 0
+    merged: dict[int, tuple[float, list[tuple[int, int]]]] = {}
     for path in paths:
+        data, records = _records(path)
         seen: set[int] = set()
-        for step, time, rows in _records(path):
+        for step, time, at, n in records:
             if step in seen:
                 continue
             seen.add(step)
-            merged.setdefault(step, (time, []))[1].append(rows)
+            merged.setdefault(step, (time, []))[1].append((base + at, n))
+        values.append(data)
+        base += data.size
+    flat = np.concatenate(values)
     steps = np.array(sorted(merged), dtype=np.int64)
     times = np.array([merged[s][0] for s in steps.tolist()])
-    blocks = [np.concatenate(merged[s][1]) for s in steps.tolist()]
-    sizes = np.array([b.shape[0] for b in blocks], dtype=np.int64)
-    start = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-    rows = (np.concatenate(blocks) if blocks else np.zeros((0, len(SPOOL_COLUMNS))))
+    parts = [part for s in steps.tolist() for part in merged[s][1]]
+    sizes = np.array([n for _, n in parts], dtype=np.int64)
+    start = np.zeros(steps.size + 1, dtype=np.int64)
+    start[1:] = np.cumsum([sum(n for _, n in merged[s][1]) for s in steps.tolist()])
+    # each row's IDs and values, gathered from the records at once: the IDs of row i of a
+    # record at a are at a + 2 i (+1), its values at a + 2 n + 5 i + (1, 2, 3)
+    first = np.repeat(np.array([a for a, _ in parts], dtype=np.int64), sizes)
+    count = np.repeat(sizes, sizes)
+    i = np.arange(int(sizes.sum()), dtype=np.int64) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    ids = first + 2 * i
+    vals = first + 2 * count + CONTACT_WIDTH * i
+    rows = np.column_stack([flat[ids], flat[ids + 1], flat[vals + 1], flat[vals + 2],
+                            flat[vals + 3]]) if i.size else np.zeros((0, len(SPOOL_COLUMNS)))
     return Samples(steps, times, start, rows)
 
 
@@ -275,8 +309,24 @@ class SampleFrames:
                       np.array([float(f"{t:.{TIME_DIGITS}g}") for t in samples.times.tolist()]))
         self.start = samples.start
         self.n = len(index)
+        self._whole: Block | None = None
 
     def __call__(self) -> Iterator[Frame]:
+        for block in self.blocks():
+            yield from block.frames()
+
+    def blocks(self) -> Iterator[Block]:
+        """The frames a block at a time (the analyses take them so, :class:`Block`); a run
+        that fits in one block is filled once for all the passes."""
+        if self._whole is not None:
+            yield self._whole
+            return
+        built = list(self._build()) if self.times.size * self.n <= BLOCK_VALUES else None
+        if built is not None and len(built) == 1:
+            self._whole = built[0]
+        yield from built if built is not None else self._build()
+
+    def _build(self) -> Iterator[Block]:
         n, frames = self.n, self.times.size
         sizes = np.diff(self.start)
         # frames are filled a block at a time (one scatter per block), its memory bounded
@@ -293,9 +343,7 @@ class SampleFrames:
             force[at, k] = v[:, 1]
             dissipated[at, k] = v[:, 2]
             alpha_max[at, k] = v[:, 0]
-            for j in range(j1 - j0):
-                yield Frame(j0 + j, float(self.times[j0 + j]), force[j], dissipated[j],
-                            alpha_max[j])
+            yield Block(j0, self.times[j0:j1], force, dissipated, alpha_max)
 
 
 def sample_frames(samples: Samples, index: ContactIndex, dt: float | None,

@@ -60,9 +60,45 @@ class Frame:
     alpha_max: FloatArray | None = None
 
 
+@dataclass(frozen=True)
+class Block:
+    """Consecutive frames at once (rows are frames, as :class:`Frame`'s arrays stacked):
+    ``first`` is the index of the first, ``times`` their times."""
+
+    first: int
+    times: FloatArray
+    force: FloatArray
+    dissipated: FloatArray
+    alpha_max: FloatArray | None = None
+
+    def frames(self) -> Iterator[Frame]:
+        """The block's frames one by one."""
+        for j in range(self.times.size):
+            yield Frame(self.first + j, float(self.times[j]), self.force[j],
+                        self.dissipated[j],
+                        None if self.alpha_max is None else self.alpha_max[j])
+
+
+def _upto(block: Block, until: float) -> Block:
+    """The frames of ``block`` whose time is at most ``until`` (times only grow)."""
+    keep = int(np.searchsorted(block.times, until, side="right"))
+    if keep == block.times.size:
+        return block
+    return Block(block.first, block.times[:keep], block.force[:keep],
+                 block.dissipated[:keep],
+                 None if block.alpha_max is None else block.alpha_max[:keep])
+
+
 class FrameAnalysis:
     """Base of the analyses: ``run(frames)`` calls ``_prepare``, ``_single_frame`` per frame
-    and ``_conclude``, and returns ``self.results`` (a dict)."""
+    and ``_conclude``, and returns ``self.results`` (a dict).
+
+    A source of frames that has a ``blocks()`` method (:class:`granwave.core.samples.
+    SampleFrames`) is taken a :class:`Block` at a time: ``_block`` then updates the state
+    with all its frames at once, with the same operations on the same values as
+    ``_single_frame`` frame by frame (the results are equal bit for bit); by default it does
+    call ``_single_frame`` per frame.
+    """
 
     def __init__(self, n_contacts: int) -> None:
         if n_contacts < 0:
@@ -73,13 +109,27 @@ class FrameAnalysis:
     def run(self, frames: Iterable[Frame]) -> dict[str, object]:
         """Analyse ``frames`` in order and return the results."""
         self._prepare()
-        for frame in frames:
-            if frame.force.shape != (self.n,):
-                raise ValueError(f"frame {frame.index} has {frame.force.shape} forces, "
-                                 f"expected ({self.n},)")
-            self._single_frame(frame)
+        blocks = getattr(frames, "blocks", None)
+        if blocks is not None:
+            for block in blocks():
+                if block.force.shape[1:] != (self.n,):
+                    raise ValueError(f"frames from {block.first} have {block.force.shape[1:]} "
+                                     f"forces, expected ({self.n},)")
+                if block.times.size:
+                    self._block(block)
+        else:
+            for frame in frames:
+                if frame.force.shape != (self.n,):
+                    raise ValueError(f"frame {frame.index} has {frame.force.shape} forces, "
+                                     f"expected ({self.n},)")
+                self._single_frame(frame)
         self._conclude()
         return self.results
+
+    def _block(self, block: Block) -> None:
+        """Update the state with the frames of ``block`` (by default one at a time)."""
+        for frame in block.frames():
+            self._single_frame(frame)
 
     def _prepare(self) -> None:
         """Allocate the state (before the first frame)."""
@@ -149,6 +199,37 @@ class Peaks(FrameAnalysis):
         self.prev[:] = f
         self.times.append(frame.time)
 
+    def _block(self, block: Block) -> None:
+        block = _upto(block, self.until)
+        f = block.force
+        if not f.shape[0]:
+            return
+        if not self.times:             # the first frame sets the state
+            self._single_frame(next(block.frames()))
+            if f.shape[0] == 1:
+                return
+            block = Block(block.first + 1, block.times[1:], f[1:], block.dissipated[1:])
+            f = block.force
+        m, g0 = f.shape[0], len(self.times)
+        cols = np.arange(self.n)
+        # the block's first maximum is the last sample of each contact that exceeds its top
+        at = f.argmax(axis=0)
+        top = f[at, cols]
+        new = top > self.top
+        old_pending = self.pending & ~new
+        self.right[old_pending] = f[0, old_pending]
+        self.pending[old_pending] = False
+        before = np.where(at > 0, f[np.maximum(at - 1, 0), cols], self.prev)
+        after = f[np.minimum(at + 1, m - 1), cols]
+        self.top[new] = top[new]
+        self.left[new] = before[new]
+        self.at[new] = g0 + at[new]
+        inside = new & (at < m - 1)
+        self.right[inside] = after[inside]
+        self.pending[new] = at[new] == m - 1
+        self.prev[:] = f[-1]
+        self.times.extend(block.times.tolist())
+
     def _conclude(self) -> None:
         inner = (self.at > 0) & ~self.pending
         self.results = {"peak": self.top.copy(),
@@ -193,6 +274,34 @@ class Arrivals(FrameAnalysis):
             self.waiting[hit] = False
         self.prev[:] = f
         self.prev_time = frame.time
+        self.first = False
+
+    def _block(self, block: Block) -> None:
+        block = _upto(block, self.until)
+        f, t = block.force, block.times
+        m = f.shape[0]
+        if not m:
+            return
+        cols = np.arange(self.n)
+        hits = self.waiting[None, :] & (f >= self.level[None, :])
+        r = hits.argmax(axis=0)
+        hit = hits[r, cols]
+        if hit.any():
+            k = np.flatnonzero(hit)
+            rk = r[k]
+            first = (rk == 0) & self.first
+            if first.any():
+                self.arrival[k[first]] = t[0]
+            rest = ~first
+            k, rk = k[rest], rk[rest]
+            f1 = f[rk, k]
+            f0 = np.where(rk > 0, f[np.maximum(rk - 1, 0), k], self.prev[k])
+            t1 = t[rk]
+            t0 = np.where(rk > 0, t[np.maximum(rk - 1, 0)], self.prev_time)
+            self.arrival[k] = t0 + (self.level[k] - f0) / (f1 - f0) * (t1 - t0)
+            self.waiting[hit] = False
+        self.prev[:] = f[-1]
+        self.prev_time = float(t[-1])
         self.first = False
 
     def _conclude(self) -> None:
@@ -287,6 +396,13 @@ class LastSeen(FrameAnalysis):
         seen = np.isfinite(frame.dissipated)
         self.value[seen] = frame.dissipated[seen]
 
+    def _block(self, block: Block) -> None:
+        seen = np.isfinite(block.dissipated)
+        last = seen.shape[0] - 1 - seen[::-1].argmax(axis=0)
+        cols = np.arange(self.n)
+        ever = seen[last, cols]
+        self.value[ever] = block.dissipated[last, cols][ever]
+
     def _conclude(self) -> None:
         self.results = {"dissipated": self.value}
 
@@ -315,6 +431,14 @@ class LargestOverlap(FrameAnalysis):
         if frame.time <= self.until:
             np.fmax(self.early, frame.alpha_max, out=self.early)
 
+    def _block(self, block: Block) -> None:
+        if block.alpha_max is None:
+            raise ValueError(f"frames from {block.first} carry no alpha_max")
+        np.fmax(self.value, np.fmax.reduce(block.alpha_max, axis=0), out=self.value)
+        early = _upto(block, self.until).alpha_max
+        if early is not None and early.shape[0]:
+            np.fmax(self.early, np.fmax.reduce(early, axis=0), out=self.early)
+
     def _conclude(self) -> None:
         self.results = {"alpha_max": self.value, "alpha_max_until": self.early}
 
@@ -336,6 +460,9 @@ class Window(FrameAnalysis):
     def _single_frame(self, frame: Frame) -> None:
         self.rows.append(frame.force[:self.width].copy())
 
+    def _block(self, block: Block) -> None:
+        self.rows.append(block.force[:, :self.width].copy())
+
     def _conclude(self) -> None:
         self.results = {"forces": (np.vstack(self.rows) if self.rows
                                    else np.zeros((0, self.width)))}
@@ -355,6 +482,10 @@ class _Together(FrameAnalysis):
     def _single_frame(self, frame: Frame) -> None:
         for p in self.parts:
             p._single_frame(frame)
+
+    def _block(self, block: Block) -> None:
+        for p in self.parts:
+            p._block(block)
 
     def _conclude(self) -> None:
         for p in self.parts:
@@ -384,6 +515,12 @@ class Analysed:
     times: FloatArray
     window: FloatArray
     alpha_max: FloatArray | None = None
+
+
+def _source(frames: Callable[[], Iterable[Frame]]) -> Iterable[Frame]:
+    """A fresh pass over ``frames``: the source itself if it gives blocks, else its
+    iterator."""
+    return frames if hasattr(frames, "blocks") else frames()  # type: ignore[return-value]
 
 
 def analyse_contacts(frames: Callable[[], Iterable[Frame]], pairs: NDArray[np.int64],
@@ -420,7 +557,7 @@ def analyse_contacts(frames: Callable[[], Iterable[Frame]], pairs: NDArray[np.in
     # pass 1: peaks, dissipation, sample times, the window
     peaks, last, window = Peaks(n), LastSeen(n), Window(n, window_contacts)
     largest = LargestOverlap(n) if overlaps else None
-    _Together(n, peaks, last, window, *([largest] if largest else [])).run(frames())
+    _Together(n, peaks, last, window, *([largest] if largest else [])).run(_source(frames))
     if not peaks.times:
         raise ValueError("no frames to analyse")
     top = peaks.results["peak"]
@@ -430,10 +567,11 @@ def analyse_contacts(frames: Callable[[], Iterable[Frame]], pairs: NDArray[np.in
     arrivals = Arrivals(fraction * top, ok)
     lead = LeadingPulse(top)
     cut_peaks = Peaks(n, until=cut)
-    _Together(n, arrivals, lead, cut_peaks).run(frames())
+    _Together(n, arrivals, lead, cut_peaks).run(_source(frames))
     # pass 3: arrivals in the cut run
     cut_top = cut_peaks.results["peak"]
-    cut_arrivals = Arrivals(fraction * cut_top, reached(cut_top), until=cut).run(frames())
+    cut_arrivals = Arrivals(fraction * cut_top, reached(cut_top), until=cut).run(
+        _source(frames))
     r = peaks.results
     contacts = ContactResults(
         pairs=np.asarray(pairs, dtype=np.int64), peak=top, peak_refined=r["peak_refined"],
