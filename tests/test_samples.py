@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from granwave.chain import ChainScene, run_scene
+from granwave.core import samples as samples_module
 from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_frames
 from granwave.core.samples import (
@@ -65,7 +66,8 @@ def test_round_like_dump_is_python_formatting() -> None:
 
 
 @pytest.mark.parametrize("kind", ["fixed", "adaptive", "striker"])
-def test_chain_samples_equal_the_dump(tmp_path: Path, kind: str) -> None:
+def test_chain_samples_equal_the_dump(tmp_path: Path, kind: str,
+                                     monkeypatch: pytest.MonkeyPatch) -> None:
     """A chain whose run also writes the dump: the analysis of its samples equals the
     analysis of its dump bit for bit, and a run without the dump writes none and gives the
     same result."""
@@ -84,6 +86,13 @@ def test_chain_samples_equal_the_dump(tmp_path: Path, kind: str) -> None:
     spooled = analyse_contacts(frames, index.pairs, window_contacts=10, overlaps=True)
     assert text.times.size > 50
     assert differing(text, spooled) == []
+    # in blocks of 1, 2 and 7 frames: the state carried from block to block
+    for frames_per_block in (1, 2, 7):
+        monkeypatch.setattr(samples_module, "BLOCK_VALUES", frames_per_block * len(index))
+        blocked = SampleFrames(read_samples(work), index, None if scene.adaptive else scene.dt)
+        again = analyse_contacts(blocked, index.pairs, window_contacts=10, overlaps=True)
+        assert differing(text, again) == [], frames_per_block
+    monkeypatch.undo()
     # exact doubles differ from the dump's in the last digits: the rounding is what matters
     exact = SampleFrames(read_samples(work), index, None if scene.adaptive else scene.dt,
                          round_values=False)

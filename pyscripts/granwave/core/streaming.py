@@ -368,6 +368,56 @@ class LeadingPulse(FrameAnalysis):
         s[start] = _CLIMB
         self.prev[:] = f
 
+    def _block(self, block: Block) -> None:
+        f = block.force
+        m = f.shape[0]
+        rows = np.arange(m)[:, None]
+        cols = np.arange(self.n)
+        s = self.state
+        prev = np.vstack([self.prev[None, :], f])      # prev[r]: the sample before row r
+
+        def first(cond: NDArray[np.bool_], after: NDArray[np.int64],
+                  ) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
+            # each contact's first row r > after where cond holds, and whether there is one
+            mask = cond & (rows > after[None, :])
+            r = mask.argmax(axis=0)
+            return r, mask[r, cols]
+
+        # waiting: the first sample above min_fraction of the top starts the climb there
+        wait = s == _WAIT
+        start, found = first(f >= self.min_fraction * self.top, np.full(self.n, -1))
+        began = wait & found
+        self.hj[began] = f[start, cols][began]
+        self.hjm[began] = prev[start, cols][began]
+        # climbing (from before the block, or from the start): past the peak at the first
+        # sample below the one before it
+        climb = (s == _CLIMB) | began
+        after = np.where(began, start, -1)
+        past_at, found = first(~(f >= prev[:m]), after)
+        past = climb & found
+        still = climb & ~found
+        hjm_at = np.maximum(past_at - 1, 0)
+        moved = past & (past_at >= 1)
+        self.hjm[moved] = prev[hjm_at, cols][moved]
+        self.hj[past] = prev[past_at, cols][past]
+        self.hjp[past] = f[past_at, cols][past]
+        self.hi[past] = f[past_at, cols][past]
+        self.hj[still] = f[m - 1][still]
+        self.hjm[still] = prev[m - 1][still]
+        # descending (from before the block, or from the peak): done at the first sample above
+        # the one before it
+        down = (s == _DESCEND) | past
+        after = np.where(past, past_at, -1)
+        done_at, found = first(~(f <= prev[:m]), after)
+        done = down & found
+        falling = down & ~found
+        self.hi[done] = prev[done_at, cols][done]
+        self.hi[falling] = f[m - 1][falling]
+        s[began | still] = _CLIMB
+        s[falling] = _DESCEND
+        s[done] = _DONE
+        self.prev[:] = f[m - 1]
+
     def _conclude(self) -> None:
         climbing = self.state == _CLIMB
         self.hi[climbing] = self.hj[climbing]            # the run ended before the peak
