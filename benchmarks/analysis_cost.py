@@ -8,8 +8,9 @@ For each case three runs are made, interleaved, ``--repeats`` times:
   ``contacts.dump`` (%.12g), then the streaming analysis of that dump (three passes through
   :func:`granwave.core.dumps.contact_frames`; for a packing a pass before them to find the
   contacts);
-- ``samples``: what ``granwave chain``/``packing`` do now (:func:`granwave.chain.run_scene`,
-  :func:`granwave.packing.run_packing`): the samples taken in-process
+- ``samples``: what ``granwave chain``/``packing`` do now (:func:`granwave.chain.run_scene`;
+  for a packing the run and :func:`granwave.packing.run.collect`, as the text run reads the
+  same files, neither writing the outputs): the samples taken in-process
   (:mod:`granwave.core.samples`), no text dump.
 
 Each is reported as its wall time over the ``sim`` run's loop time of the same round (median
@@ -17,7 +18,7 @@ Each is reported as its wall time over the ``sim`` run's loop time of the same r
 inside the loop); and, less sensitive to other jobs on a shared machine, the CPU time of the
 process over the ``sim`` run's (whole runs, setup included). Cases: the 400-bead chain for
 2 ms at the automatic step for 1e-3 and at 5 ns, and a 317 x 316 (1e5-grain) hexagonal
-packing for 20 us at the automatic step. Usage::
+packing for 100 us at the automatic step. Usage::
 
     python benchmarks/analysis_cost.py --repeats 3 --out /tmp/analysis_cost.md
 """
@@ -34,12 +35,14 @@ from typing import Any
 
 from granwave.chain import ChainScene, run_scene
 from granwave.core.contacts import ContactIndex
-from granwave.core.dumps import contact_frames
-from granwave.core.logs import loop_time
+from granwave.core.dumps import contact_frames, read_atoms
+from granwave.core.logs import loop_time, parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
+from granwave.core.samples import sample_variables
 from granwave.core.streaming import analyse_contacts
-from granwave.packing import PackingScene, run_packing
+from granwave.packing import PackingScene
+from granwave.packing.run import collect
 
 
 def chain_case(scene: ChainScene) -> dict[str, Callable[[Path], tuple[float, float]]]:
@@ -70,11 +73,13 @@ def chain_case(scene: ChainScene) -> dict[str, Callable[[Path], tuple[float, flo
 
 
 def packing_case(scene: PackingScene) -> dict[str, Callable[[Path], tuple[float, float]]]:
-    """The three runs of a packing scene."""
-    def lammps_only(work: Path, extra: dict[str, str]) -> float:
+    """The three runs of a packing scene (each reads what ``collect`` reads: the packing's
+    atoms, the loaded beads, the thermo log and the contacts; none writes the outputs)."""
+    def lammps_only(work: Path, extra: dict[str, str], samples: bool = False) -> float:
         (work / "lammps").mkdir(parents=True, exist_ok=True)
         v = {**scene.variables(str(work / "lammps")), **extra}
-        run_input(input_path("packing.in"), v, scene.steps, work / "lammps" / "log.lammps")
+        run_input(input_path("packing.in"), v, scene.steps, work / "lammps" / "log.lammps",
+                  samples=samples)
         return loop_time((work / "lammps" / "log.lammps").read_text())
 
     def sim(work: Path) -> tuple[float, float]:
@@ -85,7 +90,11 @@ def packing_case(scene: PackingScene) -> dict[str, Callable[[Path], tuple[float,
     def text(work: Path) -> tuple[float, float]:
         start = time.perf_counter()
         loop = lammps_only(work, {})
-        dump = work / "lammps" / "contacts.dump"
+        lmp = work / "lammps"
+        (frame,) = list(read_atoms(lmp / "atoms0.dump"))
+        (load0,) = list(read_atoms(lmp / "load0.dump"))
+        parse_thermo((lmp / "log.lammps").read_text(), last_only=False)
+        dump = lmp / "contacts.dump"
         index = ContactIndex(grow=True)
         for _ in contact_frames(dump, index, scene.dt):
             pass
@@ -96,9 +105,9 @@ def packing_case(scene: PackingScene) -> dict[str, Callable[[Path], tuple[float,
 
     def samples(work: Path) -> tuple[float, float]:
         start = time.perf_counter()
-        run_packing(scene, work)
-        return (time.perf_counter() - start,
-                loop_time((work / "lammps" / "log.lammps").read_text()))
+        loop = lammps_only(work, sample_variables(False), samples=True)
+        collect(scene, work / "lammps", 0)
+        return time.perf_counter() - start, loop
 
     return {"sim": sim, "text": text, "samples": samples}
 
@@ -107,8 +116,8 @@ CASES: dict[str, Callable[[], Any]] = {
     "chain 400, 2 ms, automatic step (1e-3)": lambda: chain_case(
         ChainScene(n_beads=400, t_end=2e-3, target_error=1e-3)),
     "chain 400, 2 ms, 5 ns": lambda: chain_case(ChainScene(n_beads=400, t_end=2e-3, dt=5e-9)),
-    "hex packing 317 x 316, 20 us, automatic step (1e-3)": lambda: packing_case(
-        PackingScene(lattice="hex", across=317, rows=316, load="bead", t_end=20e-6,
+    "hex packing 317 x 316, 100 us, automatic step (1e-3)": lambda: packing_case(
+        PackingScene(lattice="hex", across=317, rows=316, load="bead", t_end=100e-6,
                      target_error=1e-3)),
 }
 
