@@ -69,6 +69,21 @@ class UsageError(Exception):
     """Bad input found after parsing (exit status 2, like argparse's own errors)."""
 
 
+class _Recorded(argparse.Action):
+    """Store the value and record that the option was given (``args.given``), for options
+    that another one replaces (``--beads-file`` replaces ``--beads``, ``--radius``, ...)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
+        setattr(namespace, self.dest, values)
+        namespace.given = [*getattr(namespace, "given", []), self.option_strings[0]]
+
+
+# what --beads-file replaces: the count, radius and material of uniform beads
+BEADS_FILE_REPLACES = ("--beads", "--radius", "--material", "--E", "--nu", "--sigma-y",
+                       "--density")
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -126,16 +141,17 @@ def _add_material_options(p: argparse.ArgumentParser) -> None:
                              "docs/materials.md the sources) and radius; --E, --nu, --sigma-y "
                              "and --density override that property of the named material")
     g.add_argument("--material", metavar="NAME", type=_material_name, default=DEFAULT_MATERIAL,
-                   help="bead material")
-    g.add_argument("--E", metavar="PA", type=_finite_positive, default=None,
+                   action=_Recorded, help="bead material")
+    g.add_argument("--E", metavar="PA", type=_finite_positive, default=None, action=_Recorded,
                    help="Young's modulus (Pa)")
-    g.add_argument("--nu", metavar="X", type=_poisson, default=None, help="Poisson's ratio")
+    g.add_argument("--nu", metavar="X", type=_poisson, default=None, action=_Recorded,
+                   help="Poisson's ratio")
     g.add_argument("--sigma-y", metavar="PA", type=_finite_positive, default=None,
-                   help="yield strength (Pa)")
+                   action=_Recorded, help="yield strength (Pa)")
     g.add_argument("--density", metavar="KG/M3", type=_finite_positive, default=None,
-                   help="density (kg/m^3)")
+                   action=_Recorded, help="density (kg/m^3)")
     g.add_argument("--radius", metavar="M", type=_finite_positive, default=DEFAULT_RADIUS,
-                   help="bead radius (m; a random packing's mean radius)")
+                   action=_Recorded, help="bead radius (m; a random packing's mean radius)")
 
 
 def _add_striker_body(g: Any, default_radius: str) -> None:
@@ -233,6 +249,25 @@ def _add_sensor_option(p: argparse.ArgumentParser, what: str) -> None:
                    help=f"sensor beads (atom IDs): OUT/sensors.csv, {what} at every sample")
 
 
+def _wall(text: str) -> Any:
+    from granwave.core.wall import parse_wall  # noqa: PLC0415
+
+    try:
+        return parse_wall(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _add_wall_option(p: argparse.ArgumentParser, where: str) -> None:
+    """``--wall none|rigid|NAME`` (fixed interface of issue 13): OUT/wall.csv and the wall's
+    entries of summary.json."""
+    p.add_argument("--wall", metavar="none|rigid|NAME", type=_wall, default=None,
+                   help=f"a flat wall {where}, rigid or of a material (granwave materials "
+                        "lists the names): OUT/wall.csv (its force at every sample) and "
+                        "wall_peak_force_N, wall_impulse_Ns, wall_dissipated_J in summary.json "
+                        "(docs/fix_wall_gran_ep.md)")
+
+
 def _add_law_options(p: argparse.ArgumentParser) -> None:
     from granwave.core.law import MODELS, PAG_FORMS  # the names' one list, in contact_law.h
 
@@ -246,7 +281,8 @@ def _add_scene_options(p: argparse.ArgumentParser, step: Any = None) -> None:
     then has no default (None), so that a ``--dt`` given is never taken for the default."""
     from granwave.core.timestep import DEFAULT_TIMESTEP  # noqa: PLC0415
 
-    p.add_argument("--beads", type=_positive_int, default=100, help="beads in the chain")
+    p.add_argument("--beads", type=_positive_int, default=100, action=_Recorded,
+                   help="beads in the chain")
     _add_law_options(p)
     if step is None:
         p.add_argument("--dt", type=_positive_float, default=DEFAULT_TIMESTEP,
@@ -336,9 +372,15 @@ def _parser() -> argparse.ArgumentParser:
                    help="contacts (1-based) of the force-history figure")
     _add_sensor_option(p, "the mean of each bead's two contact forces (beads 2..N; "
                           "column bead_ID, N)")
+    _add_wall_option(p, "across x just touching bead N")
     _add_checkpoint_options(p)
     _add_dump_option(p)
     _add_material_options(p)
+    p.add_argument("--beads-file", metavar="FILE", type=Path, default=None,
+                   help="beads of more than one kind: a CSV file with a header and one row "
+                        "per bead from bead 1 (the loaded end), columns radius,material or "
+                        "radius,E,nu,sigma_y,density (docs/materials.md); it replaces "
+                        "--beads, --radius, --material, --E, --nu, --sigma-y and --density")
 
     p = sub.add_parser("sweep", formatter_class=_Formatter,
                        help="run the paper's Table 1 loads (resumable)",
@@ -468,9 +510,14 @@ def _add_packing_parser(sub: Any) -> None:
                         "snapshots and GIF drawn from them; 0: none")
     p.add_argument("--out", metavar="DIR", type=Path, required=True, help="output directory")
     _add_sensor_option(p, "the net force m a on each bead (columns fx_ID,fy_ID, N)")
+    _add_wall_option(p, "along x just touching the top row")
     _add_checkpoint_options(p)
     _add_dump_option(p)
     _add_material_options(p)
+    p.add_argument("--materials", metavar="FILE", type=Path, default=None,
+                   help="beads of other materials: a CSV file with a header and one row per "
+                        "bead, columns id,material or id,E,nu,sigma_y,density (IDs as in "
+                        "atoms.csv; docs/packing.md); the other beads keep --material")
 
 
 def _mpi_world() -> Any:
@@ -524,6 +571,10 @@ def _packing(args: argparse.Namespace) -> int:
                          "step it prints as --dt)")
     striker = _striker_body(args)
     try:
+        from granwave.core.beads import read_materials  # noqa: PLC0415
+
+        materials = (None if args.materials is None
+                     else tuple(read_materials(args.materials).items()))
         scene = PackingScene(
             lattice=args.lattice, across=args.across, rows=args.rows,
             periodic_across=args.periodic_across, polydispersity=args.polydispersity,
@@ -532,7 +583,8 @@ def _packing(args: argparse.Namespace) -> int:
             model=args.model, pag_form=args.pag_form, dt=args.dt,
             target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,
             atoms_every=args.atoms_every, adaptive=args.adaptive,
-            radius=args.radius, material=_bead_material(args), **striker)
+            radius=args.radius, material=_bead_material(args), materials=materials,
+            wall=args.wall, **striker)
         from granwave.packing.sensors import check_packing_sensors  # noqa: PLC0415
 
         check_packing_sensors(args.sensors or [], scene.grains)
@@ -559,11 +611,17 @@ def _packing(args: argparse.Namespace) -> int:
           f"{s['work']:.4g} J, dissipated {s['dissipated']:.4g} J, energy closure "
           f"{s['energy_closure']:.2e}")
     print(f"  wrote {args.out}/packing.data, atoms.csv, contacts.csv, summary.json"
-          + (", sensors.csv" if args.sensors else ""))
+          + (", sensors.csv" if args.sensors else "") + (", wall.csv" if result.wall else ""))
     from granwave.figures.packing import write_figures  # noqa: PLC0415
 
     dump = args.out / "lammps" / "atoms.dump" if scene.atoms_every > 0 else None
     figures = write_figures(result, args.out, dump)
+    if args.sensors:
+        from granwave.core.sensors import read_sensors  # noqa: PLC0415
+        from granwave.figures.traces import sensor_traces  # noqa: PLC0415
+
+        figures.append(sensor_traces(*read_sensors(args.out / "sensors.csv"),
+                                     args.out / "sensors.png"))
     print(f"  wrote the figures: {', '.join(f.name for f in figures)}")
     return 0
 
@@ -597,11 +655,11 @@ def _chain(args: argparse.Namespace) -> int:
     if args.calibrate and args.adaptive:
         raise UsageError("--calibrate measures a fixed step: it cannot be used with --adaptive")
     try:
-        scene = ChainScene(n_beads=args.beads, model=args.model, pag_form=args.pag_form,
+        scene = ChainScene(model=args.model, pag_form=args.pag_form,
                            dt=args.dt, target_error=None if args.calibrate else args.target_error,
                            t_end=args.t_end, sample_every=args.sample_every, T=args.T,
-                           adaptive=args.adaptive, radius=args.radius,
-                           material=_bead_material(args), **load)
+                           adaptive=args.adaptive, wall=args.wall, **_chain_beads(args),
+                           **load)
         if args.calibrate:
             scene = _calibrated("chain", calibrated_scene, scene, args.target_error)
         assert scene.dt is not None
@@ -630,28 +688,54 @@ def _chain(args: argparse.Namespace) -> int:
     }
     if scene.striker:
         summary["striker_rebound_velocity_m_s"] = result.striker_rebound_velocity()
+    if result.wall is not None:
+        summary.update(result.wall.summary())
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1))
     write_tables(result, args.out)    # atoms.csv, contacts.csv: the packing's columns
+    if result.wall is not None:
+        result.wall.write_csv(args.out / "wall.csv")
+    readings = sensor_forces(result, sensors) if sensors else None
     if sensors:
-        write_sensors(args.out / "sensors.csv", result.times, sensor_columns(sensors),
-                      sensor_forces(result, sensors))
+        write_sensors(args.out / "sensors.csv", result.times, sensor_columns(sensors), readings)
     steps = round(result.thermo["Step"][-1])    # scene.steps, or what an adaptive run took
     print(f"granwave chain: {scene.n_beads} beads, {steps} steps in {wall:.1f} s; the wave "
           f"reached {summary['contacts_reached']} contacts; work {summary['work_J']:.4g} J, "
           f"dissipated {summary['total_dissipated_J']:.4g} J")
     print(f"  wrote {args.out}/summary.json, atoms.csv, contacts.csv"
-          + (", sensors.csv" if sensors else ""))
+          + (", sensors.csv" if sensors else "") + (", wall.csv" if result.wall else ""))
     if args.figures:
         from granwave.figures import chain as figures
 
         runs = {f"{scene.model}": result}
         contacts = [c for c in args.contacts if c < scene.n_beads]
-        for f in (figures.force_history(runs, contacts, args.out / "force_history.png"),
-                  figures.force_map(runs, args.out / "force_map.png"),
-                  figures.peak_decay(runs, args.out / "peak_force.png")):
+        from granwave.figures import traces
+
+        written = [figures.force_history(runs, contacts, args.out / "force_history.png"),
+                   figures.force_map(runs, args.out / "force_map.png"),
+                   figures.peak_decay(runs, args.out / "peak_force.png")]
+        if result.wall is not None:
+            written.append(traces.wall_force(result.wall, args.out / "wall_force.png"))
+        if sensors:
+            written.append(traces.sensor_traces(result.times, sensor_columns(sensors), readings,
+                                                args.out / "sensors.png"))
+        for f in written:
             print(f"  wrote {f}")
     return 0
+
+
+def _chain_beads(args: argparse.Namespace) -> dict[str, Any]:
+    """ChainScene's beads: from --beads-file (read before any work; the options it replaces
+    are refused by name), or --beads, --radius and the material options."""
+    from granwave.core.beads import read_beads  # noqa: PLC0415
+
+    if args.beads_file is None:
+        return {"n_beads": args.beads, "radius": args.radius, "material": _bead_material(args)}
+    given = [o for o in BEADS_FILE_REPLACES if o in getattr(args, "given", [])]
+    if given:
+        raise UsageError(f"--beads-file {args.beads_file} given with {', '.join(given)}: the "
+                         "file gives every bead's radius and material (leave those out)")
+    return {"beads": read_beads(args.beads_file)}
 
 
 def _materials(_args: argparse.Namespace) -> int:

@@ -14,6 +14,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from granwave.chain.data import write_chain_data
 from granwave.chain.results import ChainResult, contact_positions
 from granwave.chain.scene import ChainScene
 from granwave.core.alerts import PulseStepsWarning
@@ -24,6 +25,7 @@ from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
 from granwave.core.samples import SampleFrames, read_samples, sample_variables
 from granwave.core.streaming import analyse_contacts
+from granwave.core.wall import WallRecord
 
 # contacts whose whole force history a result keeps (for figures), by default
 WINDOW_CONTACTS = 200
@@ -73,6 +75,8 @@ def run_scene(
         raise ValueError("run_scene needs per-contact samples: sample_every must be >= 1")
     work = Path(workdir)
     work.mkdir(parents=True, exist_ok=True)
+    if scene.beads is not None and not (checkpoint is not None and checkpoint.resume):
+        write_chain_data(scene, work / "chain.data")    # -var beads (scene.variables)
     # at a step the rule chose for target_error, fix halfsine's "fewer than 20 steps per
     # pulse" warning does not apply: the rule has accounted for the pulse's shape
     quiet = (PulseStepsWarning,) if scene.target_error is not None else ()
@@ -107,5 +111,6 @@ def _collect(scene: ChainScene, work: Path, version: int, window_contacts: int |
     analysed = analyse_contacts(SampleFrames(samples, index, dt), index.pairs,
                                 window_contacts=window_contacts, overlaps=True)
     thermo = parse_thermo((work / "log.lammps").read_text(), last_only=False)
+    wall = None if scene.wall is None else WallRecord.from_run(work, thermo, analysed.times)
     return ChainResult.from_analysis(scene, analysed, contact_positions(scene.radii()), thermo,
-                                     version, analysed.alpha_max)
+                                     version, analysed.alpha_max, wall)

@@ -26,6 +26,8 @@ from granwave.core.runtime import run_input
 from granwave.core.samples import SampleFrames, read_samples, sample_variables
 from granwave.core.sensors import write_sensors
 from granwave.core.streaming import analyse_contacts
+from granwave.core.wall import WallRecord
+from granwave.packing.materials import write_materials
 from granwave.packing.prepare import Preparation, prepare
 from granwave.packing.results import Loaded, PackingResult
 from granwave.packing.scene import PackingScene
@@ -35,6 +37,7 @@ from granwave.packing.sensors import (
     sensor_forces,
     sensor_variables,
 )
+from granwave.packing.stored import read_packing
 
 
 def run_packing(
@@ -91,6 +94,9 @@ def run_packing(
     work = out / "lammps"
     if rank == 0:
         work.mkdir(parents=True, exist_ok=True)
+        if scene.atom_types():          # -var materials (scene.variables)
+            base = read_packing(scene.packing).types if scene.packing else 1
+            write_materials(scene, work / "materials.in", base)
     if comm is not None:
         comm.Barrier()
     packing: str | None = None
@@ -151,5 +157,6 @@ def collect(scene: PackingScene, work: Path, version: int, ranks: int = 1,
     loaded = Loaded.from_columns(*(load0.column(name)
                                    for name in ("id", "x", "y", "v_isloaded", "v_isrow0")))
     assert analysed.alpha_max is not None
+    wall = None if scene.wall is None else WallRecord.from_run(work, thermo, analysed.times)
     return PackingResult(scene, atoms, analysed.contacts, analysed.alpha_max,
-                         analysed.times, thermo, version, ranks, wall_time, loaded)
+                         analysed.times, thermo, version, ranks, wall_time, loaded, wall)
