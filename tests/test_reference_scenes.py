@@ -352,7 +352,8 @@ def test_steel_striker_on_brass_pag_chain_against_lammps(tmp_path: Path) -> None
     model = ref.model
     index = ContactIndex(model.contact_pairs())
     assert scene.dt is not None
-    last, settled = final_alpha_max(tmp_path / "contacts.dump", index, scene.dt, scene.t_end)
+    # the run's in-process samples (its directory), as granwave reads them
+    last, settled = final_alpha_max(tmp_path, index, scene.dt, scene.t_end)
     laws = [model.contact_law(k) for k in range(model.n_contacts)]
     lmp = np.array([peak_force(law, float(r), float(a))
                     for law, r, a in zip(laws, model.rstar, last, strict=True)])

@@ -77,9 +77,10 @@ def identity(variables: dict[str, str], work: Path) -> dict[str, str]:
 
 
 def _tracked(work: Path) -> list[Path]:
-    """The files a run appends to: its log, its dumps and a wall's samples (if any)."""
+    """The files a run appends to: its log, its dumps, its ranks' per-contact sample spools
+    and a wall's samples (if any)."""
     walls = [work / SAMPLES] if (work / SAMPLES).exists() else []
-    return sorted([*work.glob("*.dump"), work / "log.lammps", *walls])
+    return sorted([*work.glob("*.dump"), *work.glob("*.samples"), work / "log.lammps", *walls])
 
 
 def write(lmp: Any, work: Path, variables: dict[str, str], every: float, rank: int = 0,
