@@ -86,3 +86,11 @@ def table(title: str, baseline: str, values: dict[str, list[float]],
         lines.append(f"| {n} | {statistics.median(values[n]):.4g} | "
                      f"{statistics.median(rs):.4f} [{min(rs):.4f}-{max(rs):.4f}] |")
     return lines
+
+
+def report(lines: list[str], out: Path | None) -> None:
+    """Print the report's lines and, if ``out`` is given, write them there."""
+    text = "\n".join(lines)
+    print(text)
+    if out:
+        out.write_text(text + "\n")

@@ -27,7 +27,7 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from loop_cost import interleaved, parser, table
+from loop_cost import interleaved, parser, report, table
 
 from granwave.chain.data import write_chain_data
 from granwave.chain.scene import ChainScene
@@ -75,10 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"- {n} over one material, both from data files: median "
                      f"{statistics.median(per):.3f} [{min(per):.3f}-{max(per):.3f}]; fastest "
                      f"over fastest {min(times[n]) / min(times['one material, data file']):.3f}")
-    text = "\n".join(lines)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    report(lines, args.out)
     return 0
 
 

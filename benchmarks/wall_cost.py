@@ -15,7 +15,7 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from loop_cost import interleaved, parser, table
+from loop_cost import interleaved, parser, report, table
 
 from granwave.chain.scene import ChainScene
 from granwave.core.material import MATERIALS
@@ -40,10 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     lines = table(f"{BEADS} pag beads, 20 kN / 10 us, dt 5 ns, {round(args.t_end / 5e-9)} "
                   f"steps, {args.repeats} interleaved rounds", "no wall", values, ratios,
                   args.callgrind)
-    text = "\n".join(lines)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    report(lines, args.out)
     return 0
 
 
