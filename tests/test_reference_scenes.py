@@ -417,8 +417,34 @@ def test_hertz_steel_brass_dimer_chain_against_lammps(lammps_factory: Callable[.
     assert relative_difference(np.r_[vx[n], vx[:n]], ref.v[-1], scale=v) < 1e-6
 
 
-def test_pag_chain_against_rigid_wall_against_lammps(lammps_factory: Callable[..., Any],
-                                                     tmp_path: Path) -> None:
+# the chain of the wall tests below: 10 brass pag beads, the paper's pulse, a rigid wall
+WALL_BEADS, WALL_T_END = 10, 400e-6
+
+
+@pytest.fixture(scope="module")
+def walled_chain() -> tuple[ChainModel, ReferenceResult]:
+    """The reference of the 10-bead pag chain against a rigid wall, solved once for the tests
+    that compare LAMMPS runs of it at several steps."""
+    model = ChainModel.from_beads([R] * WALL_BEADS, "brass", "pag", wall=Wall(), P=20e3,
+                                  T=10e-6)
+    return model, solve_chain(model, WALL_T_END, rtol=1e-11)
+
+
+def run_walled_chain(lammps_factory: Callable[..., Any], tmp_path: Path, dt: float,
+                     **variables: Any) -> tuple[float, float]:
+    """That chain in inputs/chain.in (``-var wall rigid``) at ``dt``: bead N's largest wall
+    overlap (fix wall/gran_ep's per-atom output) and the wall's impulse."""
+    lmp = lammps_factory(N=WALL_BEADS, model="pag", wall="rigid", dt=dt, t_end=WALL_T_END,
+                         thermo_every=1000, out=str(tmp_path), **variables)
+    lmp.file(str(INPUTS / "chain.in"))
+    order = np.argsort(lmp.numpy.extract_atom("id"))
+    wall_alpha = float(np.asarray(lmp.numpy.extract_fix("wall", 1, 1))[order][WALL_BEADS - 1])
+    return wall_alpha, lmp.extract_fix("wall", 0, 1, 1)
+
+
+def test_pag_chain_against_rigid_wall_against_lammps(
+        lammps_factory: Callable[..., Any], tmp_path: Path,
+        walled_chain: tuple[ChainModel, ReferenceResult]) -> None:
     """A 10-bead brass pag chain hit by the paper's pulse (20 kN, 10 us) and closed by a rigid
     wall just touching bead 10 (inputs/chain.in ``-var wall rigid``: fix wall/gran_ep at the
     neighbours' gap), dt = 5 ns, 400 us, against the reference with ``Wall()``: the peak force of
@@ -429,18 +455,12 @@ def test_pag_chain_against_rigid_wall_against_lammps(lammps_factory: Callable[..
     Verlet's O(dt^2) error and the printed law's O(dt) error at its force jumps, larger here
     than on the striker chain for the 20 kN pulse's deeper yielding); 1e-5 bounds them all (the
     issue asks 1e-4)."""
-    n, t_end, dt = 10, 400e-6, 5e-9
-    lmp = lammps_factory(N=n, model="pag", wall="rigid", dt=dt, t_end=t_end, dump_every=20,
-                         thermo_every=1000, out=str(tmp_path))
-    lmp.file(str(INPUTS / "chain.in"))
-    order = np.argsort(lmp.numpy.extract_atom("id"))
-    wall_alpha = float(np.asarray(lmp.numpy.extract_fix("wall", 1, 1))[order][n - 1])
-    impulse = lmp.extract_fix("wall", 0, 1, 1)
-    model = ChainModel.from_beads([R] * n, "brass", "pag", wall=Wall(), P=20e3, T=10e-6)
-    ref = solve_chain(model, t_end, rtol=1e-11)
+    dt = 5e-9
+    wall_alpha, impulse = run_walled_chain(lammps_factory, tmp_path, dt, dump_every=20)
+    model, ref = walled_chain
     beads = model.bead_contacts
     last, settled = final_alpha_max(tmp_path / "contacts.dump",
-                                    ContactIndex(model.contact_pairs()[beads]), dt, t_end)
+                                    ContactIndex(model.contact_pairs()[beads]), dt, WALL_T_END)
     law = model.contact_law(0)
     lmp_peaks = np.array([peak_force(law, float(r), float(a))
                           for r, a in zip(model.rstar[beads], last, strict=True)])
@@ -456,22 +476,19 @@ def test_pag_chain_against_rigid_wall_against_lammps(lammps_factory: Callable[..
 
 
 @pytest.mark.parametrize("target", [1e-3, 3e-3])
-def test_rule_step_meets_the_target_at_a_wall(lammps_factory: Callable[..., Any],
-                                              tmp_path: Path, target: float) -> None:
+def test_rule_step_meets_the_target_at_a_wall(
+        lammps_factory: Callable[..., Any], tmp_path: Path, target: float,
+        walled_chain: tuple[ChainModel, ReferenceResult]) -> None:
     """The automatic step (``target_error``) judges the bead contacts only, not the wall's
     (docs/experiments.md, "Limits"): at its step, the 10-bead pag chain against a rigid wall
     of the test above still gives the wall's peak force and impulse within the target of the
     reference. Measured: peak 2.7e-5 and 1.9e-4, impulse 1.1e-5 and 5.2e-6 at 1e-3 and 3e-3."""
-    n, t_end = 10, 400e-6
-    dt = ChainScene(n_beads=n, t_end=t_end, target_error=target, wall="rigid").dt
-    lmp = lammps_factory(N=n, model="pag", wall="rigid", dt=dt, t_end=t_end, thermo_every=1000,
-                         out=str(tmp_path))
-    lmp.file(str(INPUTS / "chain.in"))
-    order = np.argsort(lmp.numpy.extract_atom("id"))
-    wall_alpha = float(np.asarray(lmp.numpy.extract_fix("wall", 1, 1))[order][n - 1])
-    model = ChainModel.from_beads([R] * n, "brass", "pag", wall=Wall(), P=20e3, T=10e-6)
-    ref = solve_chain(model, t_end, rtol=1e-11)
+    dt = ChainScene(n_beads=WALL_BEADS, t_end=WALL_T_END, target_error=target,
+                    wall="rigid").dt
+    assert dt is not None
+    wall_alpha, impulse = run_walled_chain(lammps_factory, tmp_path, dt)
+    model, ref = walled_chain
     wall_law = model.contact_law(model.n_contacts - 1)
     assert peak_force(wall_law, R, wall_alpha) == pytest.approx(ref.wall_peak_force(),
                                                                 rel=target)
-    assert lmp.extract_fix("wall", 0, 1, 1) == pytest.approx(ref.wall_impulse(), rel=target)
+    assert impulse == pytest.approx(ref.wall_impulse(), rel=target)
