@@ -33,6 +33,8 @@ from granwave.packing import PackingScene, run_packing
 from tests.conftest import BIN, INPUTS
 
 STEEL = MATERIALS["chrome_steel_52100"]
+# the impulse of the default pulse (the paper's 20 kN, 10 us), 2 P T / pi (N s)
+PULSE_IMPULSE = ChainScene().total_impulse
 
 
 def momentum(lmp: Any, axis: int) -> float:
@@ -58,12 +60,11 @@ def test_chain_wall_momentum_and_energy(lammps_factory: Callable[..., Any], tmp_
     less the wall's."""
     lmp = run_input(lammps_factory, "chain.in", N=10, model=model, t_end=150e-6, wall="rigid",
                     thermo_every=100, out=tmp_path)
-    impulse_pulse = 2.0 * 20e3 * 10e-6 / np.pi
     impulse_wall = lmp.extract_fix("wall", 0, 1, 1)
-    assert impulse_wall > 0.1 * impulse_pulse          # the wall was reached and pushed
+    assert impulse_wall > 0.1 * PULSE_IMPULSE          # the wall was reached and pushed
     p = momentum(lmp, 0)
     # relative to the pulse's impulse: round-off of ~3e4 steps of velocity Verlet
-    assert p == pytest.approx(impulse_pulse - impulse_wall, rel=1e-6, abs=1e-6 * impulse_pulse)
+    assert p == pytest.approx(PULSE_IMPULSE - impulse_wall, rel=1e-6, abs=1e-6 * PULSE_IMPULSE)
     balance = lmp.extract_variable("balance")
     work = lmp.extract_variable("work")
     assert abs(balance) < closure * work
@@ -122,7 +123,7 @@ def test_packing_wall_momentum_energy_and_files(tmp_path: Path) -> None:
     result = run_packing(scene, tmp_path)
     assert result is not None and result.wall is not None
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["wall_impulse_Ns"] > 0.05 * 2.0 * 20e3 * 10e-6 / np.pi
+    assert summary["wall_impulse_Ns"] > 0.05 * PULSE_IMPULSE
     assert summary["energy_closure"] < 1e-5
     assert (tmp_path / "wall.csv").read_text().startswith("time_s,force_N\n")
     assert summary["wall_peak_force_N"] == float(result.wall.force.max())
@@ -133,12 +134,11 @@ def test_packing_wall_momentum(lammps_factory: Callable[..., Any], tmp_path: Pat
     beads' momentum (to round-off, as for the chain)."""
     lmp = run_input(lammps_factory, "packing.in", nx=5, ny=6, t_end=120e-6, wall="rigid",
                     out=tmp_path)
-    impulse_pulse = 2.0 * 20e3 * 10e-6 / np.pi
     impulse_wall = lmp.extract_fix("wall", 0, 1, 1)
-    assert impulse_wall > 0.05 * impulse_pulse
+    assert impulse_wall > 0.05 * PULSE_IMPULSE
     p = momentum(lmp, 1)
-    assert p == pytest.approx(impulse_pulse - impulse_wall, rel=1e-6, abs=1e-6 * impulse_pulse)
-    assert abs(momentum(lmp, 0)) < 1e-9 * impulse_pulse     # the load is along y only
+    assert p == pytest.approx(PULSE_IMPULSE - impulse_wall, rel=1e-6, abs=1e-6 * PULSE_IMPULSE)
+    assert abs(momentum(lmp, 0)) < 1e-9 * PULSE_IMPULSE     # the load is along y only
 
 
 @pytest.mark.parametrize("name, expected", [("none", None), ("rigid", "rigid"),
