@@ -35,7 +35,8 @@ set(GRANWAVE_PLUGIN_SOURCES
   pair_style/fix_gran_ep_history.cpp
   pair_style/fix_halfsine.cpp
   pair_style/fix_dt_gran_ep.cpp
-  pair_style/fix_wall_gran_ep.cpp)
+  pair_style/fix_wall_gran_ep.cpp
+  pair_style/fix_samples_gran_ep.cpp)
 set(GRANWAVE_LAW_SOURCES pair_style/law_capi.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h

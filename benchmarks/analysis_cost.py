@@ -2,19 +2,19 @@
 
 For each case three runs are made, interleaved, ``--repeats`` times:
 
-- ``sim``: the input alone, its per-contact computes defined but nothing taking them
-  (``-var contacts_dump no``): LAMMPS' loop time ``L`` is the simulation's cost;
+- ``sim``: the input alone, without per-contact output (``-var contacts_dump no``): LAMMPS'
+  loop time ``L`` is the simulation's cost;
 - ``text``: what granwave did before the in-process samples: the input writing
   ``contacts.dump`` (%.12g), then the streaming analysis of that dump (three passes through
   :func:`granwave.core.dumps.contact_frames`; for a packing a pass before them to find the
   contacts);
 - ``samples``: what ``granwave chain``/``packing`` do now (:func:`granwave.chain.run_scene`;
   for a packing the run and :func:`granwave.packing.run.collect`, as the text run reads the
-  same files, neither writing the outputs): the samples taken in-process
+  same files, neither writing the outputs): the samples spooled by fix samples/gran_ep
   (:mod:`granwave.core.samples`), no text dump.
 
 Each is reported as its wall time over the ``sim`` run's loop time of the same round (median
-[min-max] over rounds); for ``samples`` also its own loop time over ``L`` (the callback runs
+[min-max] over rounds); for ``samples`` also its own loop time over ``L`` (the fix runs
 inside the loop); and, less sensitive to other jobs on a shared machine, the CPU time of the
 process over the ``sim`` run's (whole runs, setup included). Cases: the 400-bead chain for
 2 ms at the automatic step for 1e-3 and at 5 ns, and a 317 x 316 (1e5-grain) hexagonal
@@ -75,11 +75,10 @@ def chain_case(scene: ChainScene) -> dict[str, Callable[[Path], tuple[float, flo
 def packing_case(scene: PackingScene) -> dict[str, Callable[[Path], tuple[float, float]]]:
     """The three runs of a packing scene (each reads what ``collect`` reads: the packing's
     atoms, the loaded beads, the thermo log and the contacts; none writes the outputs)."""
-    def lammps_only(work: Path, extra: dict[str, str], samples: bool = False) -> float:
+    def lammps_only(work: Path, extra: dict[str, str]) -> float:
         (work / "lammps").mkdir(parents=True, exist_ok=True)
         v = {**scene.variables(str(work / "lammps")), **extra}
-        run_input(input_path("packing.in"), v, scene.steps, work / "lammps" / "log.lammps",
-                  samples=samples)
+        run_input(input_path("packing.in"), v, scene.steps, work / "lammps" / "log.lammps")
         return loop_time((work / "lammps" / "log.lammps").read_text())
 
     def sim(work: Path) -> tuple[float, float]:
@@ -105,7 +104,7 @@ def packing_case(scene: PackingScene) -> dict[str, Callable[[Path], tuple[float,
 
     def samples(work: Path) -> tuple[float, float]:
         start = time.perf_counter()
-        loop = lammps_only(work, sample_variables(False), samples=True)
+        loop = lammps_only(work, sample_variables(False))
         collect(scene, work / "lammps", 0)
         return time.perf_counter() - start, loop
 

@@ -1,11 +1,12 @@
 /* ----------------------------------------------------------------------
-   granwave: registers pair gran/ep, its history fix, fix halfsine, fix dt/gran_ep and
-   fix wall/gran_ep
+   granwave: registers pair gran/ep, its history fix, fix halfsine, fix dt/gran_ep,
+   fix wall/gran_ep and fix samples/gran_ep
 ------------------------------------------------------------------------- */
 
 #include "fix_dt_gran_ep.h"
 #include "fix_gran_ep_history.h"
 #include "fix_halfsine.h"
+#include "fix_samples_gran_ep.h"
 #include "fix_wall_gran_ep.h"
 #include "pair_gran_ep.h"
 
@@ -57,6 +58,11 @@ static void *create_wall(void *lmp, int argc, char **argv)
   return static_cast<Fix *>(new FixWallGranEP(static_cast<LAMMPS *>(lmp), argc, argv));
 }
 
+static void *create_samples(void *lmp, int argc, char **argv)
+{
+  return static_cast<Fix *>(new FixSamplesGranEP(static_cast<LAMMPS *>(lmp), argc, argv));
+}
+
 static void *create_history(void *lmp, int argc, char **argv)
 {
   return static_cast<Fix *>(new FixGranEPHistory(static_cast<LAMMPS *>(lmp), argc, argv));
@@ -97,5 +103,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   rec.name = "wall/gran_ep";
   rec.info = "flat wall touching beads through the gran/ep law, with history";
   rec.creator.v2 = &create_wall;
+  add(&rec, lmp);
+
+  rec.name = "samples/gran_ep";
+  rec.info = "per-contact samples of gran/ep to a binary spool, without a dump";
+  rec.creator.v2 = &create_samples;
   add(&rec, lmp);
 }

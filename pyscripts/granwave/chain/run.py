@@ -84,7 +84,7 @@ def run_scene(
     version = run_input(input_path("chain.in"), variables, scene.steps,
                         work / "log.lammps", progress, chunks,
                         comm=comm, t_end=scene.t_end if scene.adaptive else None, quiet=quiet,
-                        checkpoint=checkpoint, samples=True)
+                        checkpoint=checkpoint)
     return _collect(scene, work, version, window_contacts)
 
 

@@ -20,7 +20,7 @@ from granwave.core import checkpoint as checkpoints
 from granwave.core.alerts import category_of
 from granwave.core.checkpoint import Checkpointing
 from granwave.core.plugin import preload_mpi
-from granwave.core.samples import SampleSpool, remove_spools
+from granwave.core.samples import remove_spools
 
 
 def new_lammps(args: list[str] | None = None, comm: Any = None) -> Any:
@@ -68,7 +68,6 @@ def run_input(
     t_end: float | None = None,
     quiet: Sequence[type[Warning]] = (),
     checkpoint: Checkpointing | None = None,
-    samples: bool = False,
 ) -> int:
     """Run a granwave input in-process, its ``run`` split into chunks for progress output.
 
@@ -108,9 +107,6 @@ def run_input(
         checkpoint starts with a full setup, as a resumed run does, so that a run resumed
         from it takes the same steps. With ``checkpoint.resume``, go on from the last one.
         When the run ends the manifest marks it finished (a resume then runs nothing).
-    samples : bool
-        Take the per-contact samples in-process (:mod:`granwave.core.samples`): the input's
-        ``fix samples`` appends each rank's to its spool in the log's directory.
 
     Returns
     -------
@@ -152,13 +148,10 @@ def run_input(
     for key, value in variables.items():
         args += ["-var", key, value]
     lmp = new_lammps(args, comm)
-    spool = SampleSpool(work, rank, resume=resumed is not None) if samples else None
     try:
         if resumed:
             lmp.command(f"log {log} append")
         lmp.file(str(input_file))
-        if spool is not None:
-            spool.attach(lmp)
         pieces = _Pieces(lmp, work, variables, every, resumed, rank)
         if t_end is not None:
             _run_until(lmp, t_end, steps, progress, chunks, pieces)
@@ -177,8 +170,6 @@ def run_input(
         version = int(lmp.version())
     finally:
         lmp.close()
-        if spool is not None:
-            spool.close()
     if every is not None and rank == 0:
         checkpoints.finish(work, variables, every, version)
     if rank == 0:

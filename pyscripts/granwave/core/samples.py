@@ -1,12 +1,13 @@
 """Per-contact samples taken in-process, in binary, instead of through a text dump.
 
-With ``-var samples 1`` the granwave inputs define ``fix samples all external pf/callback
-${dump_every} ...``: every ``dump_every`` steps LAMMPS calls :meth:`SampleSpool.callback`,
-which takes the per-contact computes ``pid`` (patom1 patom2) and ``contact`` (p1..p5 of
-``pair gran/ep``) of its rank through the C library and appends them, as float64, to its
-rank's spool file ``contacts.r<rank>.samples``. A record is one sample: ``step, time, rows``,
-then the ``rows`` x 2 IDs and the ``rows`` x 5 values, written in one ``write`` (a
-checkpoint's recorded size is always a record boundary).
+With ``-var samples 1`` the granwave inputs define ``fix samples all samples/gran_ep
+${dump_every} ${out}/contacts.r%.samples`` (the plugin's fix, docs/fix_samples_gran_ep.md):
+every ``dump_every`` steps each rank appends, as float64, the touching pairs of its part of
+the pair's neighbour list to its spool file ``contacts.r<rank>.samples``, the rows compute
+property/local patom1 patom2 and compute pair/local p1..p5 (``cutoff radius``) would list,
+in their order and with their values. A record is one sample: ``step, time, rows``, then the
+``rows`` x 2 IDs and the ``rows`` x 5 values; the fix flushes the spool at the end of every
+``run`` (a checkpoint's recorded size is always a record boundary).
 
 :func:`read_samples` merges the ranks' spools into the snapshots ``dump local`` would have
 written (rows in rank order, each step once) and :func:`sample_frames` turns them into the
@@ -16,13 +17,10 @@ frames of the streaming analysis, with the values rounded as the dump rounds the
 
 from __future__ import annotations
 
-import ctypes
 import os
-import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,10 +30,10 @@ from granwave.core.streaming import Block, Frame
 
 FloatArray = NDArray[np.float64]
 
-# what a merged row holds, from the computes pid (c_pid[1..2]) and contact (c_contact[2..4])
+# what a merged row holds: the IDs (patom1 patom2) and p2..p4 of pair gran/ep's single()
 SPOOL_COLUMNS = ("id1", "id2", "alpha_max", "force", "dissipated")
-# the columns of compute contact (pair/local p1..p5: alpha, alpha_max, force, dissipated,
-# alpha_r), all spooled
+# the values of a spooled row (pair gran/ep's single(): alpha, alpha_max, force, dissipated,
+# alpha_r; the dump's c_contact[1..5])
 CONTACT_WIDTH = 5
 # the significant digits of the inputs' dump_modify contacts format float %.12g, and of the
 # ITEM: TIME line of a dump (written with 16)
@@ -57,102 +55,6 @@ def sample_variables(dump: bool) -> dict[str, str]:
 def spool_path(work: Path, rank: int) -> Path:
     """The spool file of one rank in ``work``."""
     return work / f"contacts.r{rank}{SUFFIX}"
-
-
-class SampleSpool:
-    """The callback of ``fix samples`` on one rank: each sample appended to its spool file.
-
-    The callback reads the computes' arrays through the C library directly (two calls per
-    compute, no numpy views): it runs inside LAMMPS' time-step loop, once per sample.
-
-    Parameters
-    ----------
-    work : Path
-        The run's directory.
-    rank : int
-        This rank (0 in a serial run).
-    resume : bool
-        Append to the spool (cut back to the checkpoint by the resume) instead of starting it.
-    """
-
-    def __init__(self, work: Path, rank: int = 0, resume: bool = False) -> None:
-        self.path = spool_path(work, rank)
-        self.resume = resume
-        self.fh: Any = None
-        self.error: Exception | None = None
-
-    def attach(self, lmp: Any) -> None:
-        """Open the spool and hand :meth:`callback` to ``fix samples`` of ``lmp``."""
-        from lammps.constants import (  # noqa: PLC0415
-            LMP_SIZE_ROWS,
-            LMP_STYLE_LOCAL,
-            LMP_TYPE_ARRAY,
-        )
-        from lammps.core import ExceptionCheck  # noqa: PLC0415
-
-        lib = lmp.lib
-        sizes = lib["lammps_extract_compute"]         # a function object of its own per type
-        sizes.restype = ctypes.POINTER(ctypes.c_int)
-        arrays = lib["lammps_extract_compute"]
-        arrays.restype = ctypes.POINTER(ctypes.POINTER(ctypes.c_double))
-        thermo = lib["lammps_get_thermo"]
-        thermo.restype = ctypes.c_double
-        handle = lmp.lmp
-
-        def rows() -> int:
-            n = int(sizes(handle, b"contact", LMP_STYLE_LOCAL, LMP_SIZE_ROWS)[0])
-            ids = int(sizes(handle, b"pid", LMP_STYLE_LOCAL, LMP_SIZE_ROWS)[0])
-            if ids != n:
-                raise RuntimeError(f"fix samples: compute pid lists {ids} pairs, compute "
-                                   f"contact {n}: they must list the same pairs")
-            return n
-
-        def block(compute: bytes, n: int, width: int) -> bytes:
-            ptr = arrays(handle, compute, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)
-            if not ptr:
-                raise RuntimeError(f"fix samples: no local compute {compute.decode()}")
-            return ctypes.string_at(ptr[0], n * width * 8)
-
-        self._rows, self._block = rows, block
-        self._time = lambda: float(thermo(handle, b"time"))
-        self.fh = open(self.path, "ab" if self.resume else "wb", buffering=0)  # noqa: SIM115
-        # handed to the C library as it is (lammps' own wrapper would build three numpy views
-        # per call); kept referenced while LAMMPS may call it
-        self._cfunc = lmp.FIX_EXTERNAL_CALLBACK_FUNC(self.callback)
-        with ExceptionCheck(lmp):
-            lib.lammps_set_fix_external_callback(handle, b"samples", self._cfunc, None)
-
-    def close(self) -> None:
-        """Close the spool file.
-
-        Raises
-        ------
-        RuntimeError
-            If a callback failed (ctypes does not pass an exception out of a callback: the
-            first one is kept and raised here, after the run).
-        """
-        if self.fh is not None:
-            self.fh.close()
-            self.fh = None
-        if self.error is not None:
-            raise RuntimeError(f"fix samples failed during the run: {self.error}") \
-                from self.error
-
-    def callback(self, _caller: Any, step: int, nlocal: int, _tag: Any, _x: Any,
-                 fext: Any) -> None:
-        """Append this rank's per-contact rows at ``step``; zero the forces fix external
-        would add."""
-        try:
-            if nlocal:
-                ctypes.memset(fext[0], 0, nlocal * 3 * 8)
-            n = self._rows()
-            head = struct.pack("3d", step, self._time(), n)
-            body = (self._block(b"pid", n, 2) + self._block(b"contact", n, CONTACT_WIDTH)
-                    if n else b"")
-            self.fh.write(head + body)
-        except Exception as exc:  # noqa: BLE001  (raised by close, after the run)
-            if self.error is None:
-                self.error = exc
 
 
 def remove_spools(work: Path) -> None:

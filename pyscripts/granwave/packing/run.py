@@ -117,7 +117,7 @@ def run_packing(
                         scene.steps, work / "log.lammps", progress if rank == 0 else None,
                         chunks, comm, t_end=scene.t_end if scene.adaptive else None,
                         quiet=(PulseStepsWarning,) if scene.target_error is not None else (),
-                        checkpoint=checkpoint, samples=True)
+                        checkpoint=checkpoint)
     wall = time.perf_counter() - start
     if rank != 0:
         return None
