@@ -19,8 +19,8 @@
 using namespace LAMMPS_NS;
 
 namespace {
-// a record is: step, time, rows (as doubles); rows x (ID i, ID j); rows x the pair's values
-constexpr int HEADER = 3;
+// a record is rows of doubles, each ID i, ID j and the pair's single() values; its first row is
+// the header: step, time, rows that follow, then zeros
 constexpr int ID_COLUMNS = 2;
 constexpr const char *SYNTAX = "ID group samples/gran_ep N FILE [append yes|no]";
 }    // namespace
@@ -126,8 +126,8 @@ void FixSamplesGranEP::sample()
   const int *mask = atom->mask;
   const int width = pair->single_extra;
 
-  ids.clear();
-  values.clear();
+  const int row = ID_COLUMNS + width;
+  values.assign(row, 0.0);             // the header, filled in below
   double unused = 0.0;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
@@ -143,18 +143,14 @@ void FixSamplesGranEP::sample()
       const double radsum = radius[i] + radius[j];
       if (rsq >= radsum * radsum) continue;
       pair->single(i, j, type[i], type[j], rsq, 1.0, 1.0, unused);
-      ids.push_back(static_cast<double>(tag[i]));
-      ids.push_back(static_cast<double>(tag[j]));
+      values.push_back(static_cast<double>(tag[i]));
+      values.push_back(static_cast<double>(tag[j]));
       values.insert(values.end(), pair->svector, pair->svector + width);
     }
   }
-  const double rows = static_cast<double>(ids.size() / ID_COLUMNS);
-  const double head[HEADER] = {
-      static_cast<double>(update->ntimestep),
-      update->atime + static_cast<double>(update->ntimestep - update->atimestep) * update->dt,
-      rows};
-  bool ok = fwrite(head, sizeof(double), HEADER, fp) == HEADER;
-  ok = ok && fwrite(ids.data(), sizeof(double), ids.size(), fp) == ids.size();
-  ok = ok && fwrite(values.data(), sizeof(double), values.size(), fp) == values.size();
-  if (!ok) error->one(FLERR, "Fix samples/gran_ep cannot write {}: {}", path, strerror(errno));
+  values[0] = static_cast<double>(update->ntimestep);
+  values[1] = update->atime + static_cast<double>(update->ntimestep - update->atimestep) * update->dt;
+  values[2] = static_cast<double>(values.size() / row - 1);
+  if (fwrite(values.data(), sizeof(double), values.size(), fp) != values.size())
+    error->one(FLERR, "Fix samples/gran_ep cannot write {}: {}", path, strerror(errno));
 }

@@ -29,7 +29,7 @@ class FixSamplesGranEP : public Fix {
   std::string path;               // this rank's spool
   FILE *fp;
   class PairGranEP *pair;
-  std::vector<double> ids, values;    // one record's rows, reused
+  std::vector<double> values;    // one record's rows, reused
 
   void sample();
 };

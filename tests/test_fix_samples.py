@@ -68,7 +68,7 @@ def test_append_keeps_earlier_records(lammps_factory: Factory, tmp_path: Path) -
     """``append yes`` (a resumed run, from step 5) adds to the spool; without it the spool
     starts anew. A step written twice (the resumed run samples its first step) is read once."""
     path = spool_path(tmp_path, 0)
-    record = 8 * (3 + 2 + 5)             # header, one row's IDs and values (one touching pair)
+    record = 8 * 7 * 2                   # a header row and one pair (7 doubles each)
     for first, append, expected, records in ((0, "no", [0, 5], 2), (5, "yes", [0, 5, 10], 4),
                                              (0, "no", [0, 5], 2)):
         lmp = lammps_factory()

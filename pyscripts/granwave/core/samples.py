@@ -5,9 +5,10 @@ ${dump_every} ${out}/contacts.r%.samples`` (the plugin's fix, docs/fix_samples_g
 every ``dump_every`` steps each rank appends, as float64, the touching pairs of its part of
 the pair's neighbour list to its spool file ``contacts.r<rank>.samples``, the rows compute
 property/local patom1 patom2 and compute pair/local p1..p5 (``cutoff radius``) would list,
-in their order and with their values. A record is one sample: ``step, time, rows``, then the
-``rows`` x 2 IDs and the ``rows`` x 5 values; the fix flushes the spool at the end of every
-``run`` (a checkpoint's recorded size is always a record boundary).
+in their order and with their values. A record is one sample: rows of 7 doubles, a header
+``step, time, rows, 0, 0, 0, 0``, then ``rows`` rows of the two IDs and the five values; the
+fix flushes the spool at the end of every ``run`` (a checkpoint's recorded size is always a
+record boundary).
 
 :func:`read_samples` merges the ranks' spools into the snapshots ``dump local`` would have
 written (rows in rank order, each step once) and :func:`sample_frames` turns them into the
@@ -32,9 +33,12 @@ FloatArray = NDArray[np.float64]
 
 # what a merged row holds: the IDs (patom1 patom2) and p2..p4 of pair gran/ep's single()
 SPOOL_COLUMNS = ("id1", "id2", "alpha_max", "force", "dissipated")
-# the values of a spooled row (pair gran/ep's single(): alpha, alpha_max, force, dissipated,
-# alpha_r; the dump's c_contact[1..5])
-CONTACT_WIDTH = 5
+# a spooled row: the two IDs and pair gran/ep's single() values (alpha, alpha_max, force,
+# dissipated, alpha_r: the dump's c_pid[1..2] and c_contact[1..5]); a record's header row is
+# step, time, rows, then zeros
+SPOOL_WIDTH = 7
+# the columns of a spooled row that SPOOL_COLUMNS keeps
+_KEPT = np.array([0, 1, 3, 4, 5])
 # the significant digits of the inputs' dump_modify contacts format float %.12g, and of the
 # ITEM: TIME line of a dump (written with 16)
 DUMP_DIGITS = 12
@@ -75,20 +79,21 @@ class Samples:
 
 
 def _records(path: Path) -> tuple[FloatArray, list[tuple[int, float, int, int]]]:
-    """The values of one spool file, and its records: step, time, where the record's IDs
-    start in the values, and its rows."""
+    """The rows of one spool file, and its records: step, time, the row after the record's
+    header, and its rows."""
     data = np.fromfile(path, dtype=np.float64)
+    if data.size % SPOOL_WIDTH:
+        raise ValueError(f"{path}: truncated record ({data.size} values, not a multiple of "
+                         f"{SPOOL_WIDTH})")
+    data = data.reshape(-1, SPOOL_WIDTH)
     out = []
     at = 0
-    while at < data.size:
-        if at + 3 > data.size:
-            raise ValueError(f"{path}: truncated record header at value {at}")
-        step, time, rows = data[at:at + 3]
-        n = int(rows)
-        end = at + 3 + n * (2 + CONTACT_WIDTH)
-        if end > data.size:
+    while at < data.shape[0]:
+        step, time, rows = data[at, :3].tolist()
+        end = at + 1 + int(rows)
+        if end > data.shape[0]:
             raise ValueError(f"{path}: the record of step {int(step)} is truncated")
-        out.append((int(step), float(time), at + 3, n))
+        out.append((int(step), float(time), at + 1, int(rows)))
         at = end
     return data, out
 
@@ -109,7 +114,7 @@ def read_samples(work: Path) -> Samples:
                    key=lambda p: int(p.name.removeprefix("contacts.r").removesuffix(SUFFIX)))
     if not paths:
         raise ValueError(f"no per-contact samples (contacts.r*{SUFFIX}) in {work}")
-    values, base = [], 0
+    blocks, base = [], 0
     merged: dict[int, tuple[float, list[tuple[int, int]]]] = {}
     for path in paths:
         data, records = _records(path)
@@ -119,24 +124,20 @@ def read_samples(work: Path) -> Samples:
                 continue
             seen.add(step)
             merged.setdefault(step, (time, []))[1].append((base + at, n))
-        values.append(data)
-        base += data.size
-    flat = np.concatenate(values)
+        blocks.append(data)
+        base += data.shape[0]
+    flat = np.concatenate(blocks) if len(blocks) > 1 else blocks[0]
     steps = np.array(sorted(merged), dtype=np.int64)
     times = np.array([merged[s][0] for s in steps.tolist()])
     parts = [part for s in steps.tolist() for part in merged[s][1]]
+    firsts = np.array([a for a, _ in parts], dtype=np.int64)
     sizes = np.array([n for _, n in parts], dtype=np.int64)
     start = np.zeros(steps.size + 1, dtype=np.int64)
     start[1:] = np.cumsum([sum(n for _, n in merged[s][1]) for s in steps.tolist()])
-    # each row's IDs and values, gathered from the records at once: the IDs of row i of a
-    # record at a are at a + 2 i (+1), its values at a + 2 n + 5 i + (1, 2, 3)
-    first = np.repeat(np.array([a for a, _ in parts], dtype=np.int64), sizes)
-    count = np.repeat(sizes, sizes)
-    i = np.arange(int(sizes.sum()), dtype=np.int64) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    ids = first + 2 * i
-    vals = first + 2 * count + CONTACT_WIDTH * i
-    rows = np.column_stack([flat[ids], flat[ids + 1], flat[vals + 1], flat[vals + 2],
-                            flat[vals + 3]]) if i.size else np.zeros((0, len(SPOOL_COLUMNS)))
+    # the rows of every kept record, in snapshot order, gathered at once
+    where = np.repeat(firsts - (np.cumsum(sizes) - sizes), sizes) + np.arange(
+        int(sizes.sum()), dtype=np.int64)
+    rows = flat[where[:, None], _KEPT[None, :]]
     return Samples(steps, times, start, rows)
 
 
