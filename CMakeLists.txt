@@ -37,7 +37,7 @@ set(GRANWAVE_PLUGIN_SOURCES
   pair_style/fix_dt_gran_ep.cpp
   pair_style/fix_wall_gran_ep.cpp
   pair_style/fix_samples_gran_ep.cpp)
-set(GRANWAVE_LAW_SOURCES pair_style/law_capi.cpp)
+set(GRANWAVE_LAW_SOURCES pair_style/law_capi.cpp pair_style/dump_rounding.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h
   pair_style/contact_record.h

@@ -20,8 +20,10 @@ using namespace LAMMPS_NS;
 
 namespace {
 // a record is rows of doubles, each ID i, ID j and the pair's single() values; its first row is
-// the header: step, time, rows that follow, then zeros
+// the header: step, time, rows that follow, then HEADER_MARK (no pair's alpha_max is negative,
+// so a reader finds the headers without walking the records)
 constexpr int ID_COLUMNS = 2;
+constexpr double HEADER_MARK = -1.0;
 constexpr const char *SYNTAX = "ID group samples/gran_ep N FILE [append yes|no]";
 }    // namespace
 
@@ -127,7 +129,7 @@ void FixSamplesGranEP::sample()
   const int width = pair->single_extra;
 
   const int row = ID_COLUMNS + width;
-  values.assign(row, 0.0);             // the header, filled in below
+  values.assign(row, HEADER_MARK);     // the header, filled in below
   double unused = 0.0;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];

@@ -81,6 +81,24 @@ def test_append_keeps_earlier_records(lammps_factory: Factory, tmp_path: Path) -
         assert read_samples(tmp_path).steps.tolist() == expected
 
 
+def test_cut_spool_is_an_error(lammps_factory: Factory, tmp_path: Path) -> None:
+    """A spool cut inside a record (a run killed mid-write, not resumed) is refused by name,
+    not read as a short sample."""
+    lmp = lammps_factory()
+    three_beads(lmp)
+    path = spool_path(tmp_path, 0)
+    lmp.command(f"fix s all samples/gran_ep 5 {path}")
+    lmp.command("run 10")
+    lmp.close()
+    whole = path.read_bytes()
+    path.write_bytes(whole[:-8])
+    with pytest.raises(ValueError, match="truncated record"):
+        read_samples(tmp_path)
+    path.write_bytes(whole[:-8 * 7])        # the last record's pair row gone
+    with pytest.raises(ValueError, match="the record at row 4 is truncated or damaged"):
+        read_samples(tmp_path)
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

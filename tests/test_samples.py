@@ -46,7 +46,7 @@ def differing(a: Analysed, b: Analysed) -> list[str]:
 
 
 def test_round_like_dump_is_python_formatting() -> None:
-    """The vectorized rounding equals float(f"{x:.12g}") bit for bit: random values over 40
+    """The rounding equals float(f"{x:.12g}") bit for bit: random values over 40
     decades, both signs, and the edge cases (ties, powers of ten, 13-digit carries,
     subnormals, zeros, infinities)."""
     rng = np.random.default_rng(7)
@@ -59,10 +59,18 @@ def test_round_like_dump_is_python_formatting() -> None:
     ])
     expected = np.array([float(f"{v:.12g}") for v in x.tolist()])
     assert bitwise(round_like_dump(x), expected)
+    # the shape is kept (the samples' three value columns are rounded at once)
+    assert bitwise(round_like_dump(x[:3000].reshape(1000, 3)), expected[:3000].reshape(1000, 3))
+    # other digit counts, where the tie margin grows with 10**digits (15: most are formatted)
+    for digits in (1, 6, 15):
+        part = x[::50]
+        assert bitwise(round_like_dump(part, digits),
+                       np.array([float(f"{v:.{digits}g}") for v in part.tolist()])), digits
     nan = round_like_dump(np.array([np.nan]))
     assert np.isnan(nan[0])
-    with pytest.raises(ValueError, match="digits must be <= 15"):
-        round_like_dump(x, 16)
+    for digits in (0, 16):
+        with pytest.raises(ValueError, match=f"digits must be in \\[1, 15\\], got {digits}"):
+            round_like_dump(x, digits)
 
 
 @pytest.mark.parametrize("kind", ["fixed", "adaptive", "striker"])

@@ -70,9 +70,9 @@ class ContactIndex:
         rows : ndarray of bool
             Which rows have a column (all of them when the index grows).
         """
-        pairs = np.sort(np.column_stack([np.asarray(id1), np.asarray(id2)]).astype(np.int64),
-                        axis=1)
-        keys = _keys(pairs)
+        a, b = np.asarray(id1).astype(np.int64), np.asarray(id2).astype(np.int64)
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        keys = lo * _SHIFT + hi                         # _keys of the sorted pairs
         if keys.size == 0:
             return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=bool)
         if self._sorted.size == 0:
@@ -83,9 +83,10 @@ class ContactIndex:
             found = self._sorted[pos] == keys
         if self.grow and not np.all(found):
             new, first = np.unique(keys[~found], return_index=True)
-            ordered = pairs[~found][np.sort(first)]      # in the order met
+            met = np.sort(first)                         # in the order met
+            ordered = np.column_stack([lo[~found][met], hi[~found][met]])
             self._set_pairs(np.concatenate([self._pairs, ordered]))
-            return self.columns(pairs[:, 0], pairs[:, 1])
+            return self.columns(lo, hi)
         return self._order[pos[found]].astype(np.int64), found
 
 

@@ -6,7 +6,7 @@ every ``dump_every`` steps each rank appends, as float64, the touching pairs of 
 the pair's neighbour list to its spool file ``contacts.r<rank>.samples``, the rows compute
 property/local patom1 patom2 and compute pair/local p1..p5 (``cutoff radius``) would list,
 in their order and with their values. A record is one sample: rows of 7 doubles, a header
-``step, time, rows, 0, 0, 0, 0``, then ``rows`` rows of the two IDs and the five values; the
+``step, time, rows, -1, -1, -1, -1``, then ``rows`` rows of the two IDs and the five values; the
 fix flushes the spool at the end of every ``run`` (a checkpoint's recorded size is always a
 record boundary).
 
@@ -18,15 +18,18 @@ frames of the streaming analysis, with the values rounded as the dump rounds the
 
 from __future__ import annotations
 
+import ctypes
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from granwave.core.contacts import ContactIndex
+from granwave.core.plugin import LAW_LIBRARY, library_path
 from granwave.core.streaming import Block, Frame
 
 FloatArray = NDArray[np.float64]
@@ -35,8 +38,9 @@ FloatArray = NDArray[np.float64]
 SPOOL_COLUMNS = ("id1", "id2", "alpha_max", "force", "dissipated")
 # a spooled row: the two IDs and pair gran/ep's single() values (alpha, alpha_max, force,
 # dissipated, alpha_r: the dump's c_pid[1..2] and c_contact[1..5]); a record's header row is
-# step, time, rows, then zeros
+# step, time, rows, then HEADER_MARK (where a pair has alpha_max, never negative)
 SPOOL_WIDTH = 7
+HEADER_MARK = -1.0
 # the columns of a spooled row that SPOOL_COLUMNS keeps
 _KEPT = np.array([0, 1, 3, 4, 5])
 # the significant digits of the inputs' dump_modify contacts format float %.12g, and of the
@@ -44,10 +48,10 @@ _KEPT = np.array([0, 1, 3, 4, 5])
 DUMP_DIGITS = 12
 TIME_DIGITS = 16
 SUFFIX = ".samples"
+# the arrays a block may carry besides the force (FrameAnalysis.needs)
+ALL_FIELDS = frozenset({"dissipated", "alpha_max"})
 # values per array of a block of frames built at once by sample_frames (8 bytes each)
 BLOCK_VALUES = 2_000_000
-# the powers of ten exact in double: 10**k for k <= 22
-_TENS = np.array([float(10**k) for k in range(23)])
 
 
 def sample_variables(dump: bool) -> dict[str, str]:
@@ -86,15 +90,20 @@ def _records(path: Path) -> tuple[FloatArray, list[tuple[int, float, int, int]]]
         raise ValueError(f"{path}: truncated record ({data.size} values, not a multiple of "
                          f"{SPOOL_WIDTH})")
     data = data.reshape(-1, SPOOL_WIDTH)
-    out = []
-    at = 0
-    while at < data.shape[0]:
-        step, time, rows = data[at, :3].tolist()
-        end = at + 1 + int(rows)
-        if end > data.shape[0]:
-            raise ValueError(f"{path}: the record of step {int(step)} is truncated")
-        out.append((int(step), float(time), at + 1, int(rows)))
-        at = end
+    # the header rows carry HEADER_MARK where a pair has alpha_max; they must chain up
+    heads = np.flatnonzero(data[:, 3] == HEADER_MARK)
+    rows = data[heads, 2].astype(np.int64)
+    ends = heads + 1 + rows
+    if data.shape[0] and (not heads.size or heads[0] != 0 or ends[-1] != data.shape[0]
+                          or not np.array_equal(heads[1:], ends[:-1])):
+        at = 0                          # name the first record that does not
+        for head, end in zip(heads.tolist(), ends.tolist(), strict=True):
+            if head != at or end > data.shape[0]:
+                break
+            at = end
+        raise ValueError(f"{path}: the record at row {at} is truncated or damaged")
+    out = list(zip(data[heads, 0].astype(np.int64).tolist(), data[heads, 1].tolist(),
+                   (heads + 1).tolist(), rows.tolist(), strict=True))
     return data, out
 
 
@@ -145,39 +154,27 @@ def round_like_dump(x: FloatArray, digits: int = DUMP_DIGITS) -> FloatArray:
     """``float(f"{v:.{digits}g}")`` of every element: what a value is once written by a LAMMPS
     dump with ``format float %.<digits>g`` and read back.
 
-    Vectorized: the nearest ``digits``-digit decimal m * 10**-p is found from the double
-    a * 10**p and turned into the nearest double by one correctly rounded division or product
-    of exact doubles (so for ``digits`` <= 15 only);
-    the few elements where that cannot be exact (a decimal near a tie, a power of ten beyond
-    1e22, subnormal values) are formatted by Python.
+    The nearest ``digits``-digit decimal m * 10**-p is found from the double a * 10**p and
+    turned into the nearest double by one correctly rounded division or product of exact
+    doubles (in C, ``gw_round_like_dump`` of the granwave law library); the few elements where
+    that cannot be sure (a decimal near a tie, a power of ten beyond 1e22, subnormal values)
+    are formatted by printf and parsed by strtod, as the dump and its reader do.
     """
-    if digits > 15:
-        raise ValueError(f"round_like_dump: digits must be <= 15, got {digits}")
-    v = np.asarray(x, dtype=np.float64)
-    out = v.copy()
-    finite = np.isfinite(v) & (v != 0.0)
-    a = np.abs(v[finite])
-    e = np.floor(np.log10(a)).astype(np.int64)
-    shift = digits - 1 - e                        # the decimal is m * 10**-shift
-    ok = np.abs(shift) <= 22
-    p = np.where(ok, shift, 0)
-    up = p >= 0
-    tens = _TENS[np.abs(p)]                       # exact doubles for |p| <= 22
-    scaled = np.where(up, a * tens, a / tens)
-    m = np.rint(scaled)
-    # a fractional part near 1/2 (the rounded product or quotient errs by < 1.2e-4 below
-    # 1e12), or an m outside [10**(digits-1), 10**digits) (log10 rounded across a power of
-    # ten): by Python
-    ok &= np.abs(np.abs(scaled - m) - 0.5) > 1e-3
-    ok &= (m >= 10 ** (digits - 1)) & (m < 10 ** digits)
-    r = np.where(up, m / tens, m * tens)          # m exact (< 2**53): one correct rounding
-    r = np.copysign(r, v[finite])
-    bad = np.flatnonzero(~ok)
-    if bad.size:
-        vals = v[finite][bad]
-        r[bad] = [float(f"{t:.{digits}g}") for t in vals.tolist()]
-    out[finite] = r
+    if not 1 <= digits <= 15:
+        raise ValueError(f"round_like_dump: digits must be in [1, 15], got {digits}")
+    v = np.ascontiguousarray(x, dtype=np.float64)
+    out = np.empty_like(v)
+    _rounding().gw_round_like_dump(v.ctypes.data, out.ctypes.data, v.size, digits)
     return out
+
+
+@cache
+def _rounding() -> ctypes.CDLL:
+    lib = ctypes.CDLL(library_path(LAW_LIBRARY))
+    lib.gw_round_like_dump.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long,
+                                       ctypes.c_int]
+    lib.gw_round_like_dump.restype = ctypes.c_int
+    return lib
 
 
 class SampleFrames:
@@ -213,23 +210,40 @@ class SampleFrames:
         self.start = samples.start
         self.n = len(index)
         self._whole: Block | None = None
+        self._forces: list[Block] | None = None
 
     def __call__(self) -> Iterator[Frame]:
         for block in self.blocks():
             yield from block.frames()
 
-    def blocks(self) -> Iterator[Block]:
-        """The frames a block at a time (the analyses take them so, :class:`Block`); a run
-        that fits in one block is filled once for all the passes."""
+    def blocks(self, needs: frozenset[str] = ALL_FIELDS) -> Iterator[Block]:
+        """The frames a block at a time (the analyses take them so, :class:`Block`), with the
+        force and those of ``dissipated`` and ``alpha_max`` that ``needs`` names; a run that
+        fits in one block is filled once, whole, for all the passes."""
         if self._whole is not None:
             yield self._whole
             return
-        built = list(self._build()) if self.times.size * self.n <= BLOCK_VALUES else None
-        if built is not None and len(built) == 1:
-            self._whole = built[0]
-        yield from built if built is not None else self._build()
+        if self.times.size * self.n <= BLOCK_VALUES:
+            built = list(self._build(ALL_FIELDS))
+            if len(built) == 1:
+                self._whole = built[0]
+            yield from built
+            return
+        if self._forces is not None and not needs:
+            yield from self._forces
+            return
+        # the forces of a pass are kept for the passes that need nothing else, when they take
+        # no more memory than the samples' values already do
+        keep = self._forces is None and self.times.size * self.n <= self.values.size
+        kept = []
+        for block in self._build(needs):
+            if keep:
+                kept.append(Block(block.first, block.times, block.force))
+            yield block
+        if keep:
+            self._forces = kept
 
-    def _build(self) -> Iterator[Block]:
+    def _build(self, needs: frozenset[str]) -> Iterator[Block]:
         n, frames = self.n, self.times.size
         sizes = np.diff(self.start)
         # frames are filled a block at a time (one scatter per block), its memory bounded
@@ -241,11 +255,14 @@ class SampleFrames:
             keep = self.col[a:b] >= 0
             at, k, v = frame[keep], self.col[a:b][keep], self.values[a:b][keep]
             force = np.zeros((j1 - j0, n))
-            dissipated = np.full((j1 - j0, n), np.nan)
-            alpha_max = np.full((j1 - j0, n), np.nan)
             force[at, k] = v[:, 1]
-            dissipated[at, k] = v[:, 2]
-            alpha_max[at, k] = v[:, 0]
+            dissipated = alpha_max = None
+            if "dissipated" in needs:
+                dissipated = np.full((j1 - j0, n), np.nan)
+                dissipated[at, k] = v[:, 2]
+            if "alpha_max" in needs:
+                alpha_max = np.full((j1 - j0, n), np.nan)
+                alpha_max[at, k] = v[:, 0]
             yield Block(j0, self.times[j0:j1], force, dissipated, alpha_max)
 
 

@@ -63,42 +63,51 @@ class Frame:
 @dataclass(frozen=True)
 class Block:
     """Consecutive frames at once (rows are frames, as :class:`Frame`'s arrays stacked):
-    ``first`` is the index of the first, ``times`` their times."""
+    ``first`` is the index of the first, ``times`` their times. A source may leave out
+    ``dissipated`` and ``alpha_max`` (None) when the analysis does not need them
+    (:attr:`FrameAnalysis.needs`)."""
 
     first: int
     times: FloatArray
     force: FloatArray
-    dissipated: FloatArray
+    dissipated: FloatArray | None = None
     alpha_max: FloatArray | None = None
 
     def frames(self) -> Iterator[Frame]:
         """The block's frames one by one."""
+        missing = np.full(self.force.shape[1:], np.nan) if self.dissipated is None else None
         for j in range(self.times.size):
             yield Frame(self.first + j, float(self.times[j]), self.force[j],
-                        self.dissipated[j],
+                        missing if self.dissipated is None else self.dissipated[j],
                         None if self.alpha_max is None else self.alpha_max[j])
+
+    def cut(self, start: int, stop: int | None = None) -> Block:
+        """Frames ``start:stop`` of the block."""
+        part = slice(start, stop)
+        return Block(self.first + start, self.times[part], self.force[part],
+                     None if self.dissipated is None else self.dissipated[part],
+                     None if self.alpha_max is None else self.alpha_max[part])
 
 
 def _upto(block: Block, until: float) -> Block:
     """The frames of ``block`` whose time is at most ``until`` (times only grow)."""
     keep = int(np.searchsorted(block.times, until, side="right"))
-    if keep == block.times.size:
-        return block
-    return Block(block.first, block.times[:keep], block.force[:keep],
-                 block.dissipated[:keep],
-                 None if block.alpha_max is None else block.alpha_max[:keep])
+    return block if keep == block.times.size else block.cut(0, keep)
 
 
 class FrameAnalysis:
     """Base of the analyses: ``run(frames)`` calls ``_prepare``, ``_single_frame`` per frame
     and ``_conclude``, and returns ``self.results`` (a dict).
 
-    A source of frames that has a ``blocks()`` method (:class:`granwave.core.samples.
+    A source of frames that has a ``blocks(needs)`` method (:class:`granwave.core.samples.
     SampleFrames`) is taken a :class:`Block` at a time: ``_block`` then updates the state
     with all its frames at once, with the same operations on the same values as
     ``_single_frame`` frame by frame (the results are equal bit for bit); by default it does
-    call ``_single_frame`` per frame.
+    call ``_single_frame`` per frame. ``needs`` names the block arrays the analysis reads
+    besides the force (:attr:`needs`), so that the source builds no others.
     """
+
+    needs: frozenset[str] = frozenset()
 
     def __init__(self, n_contacts: int) -> None:
         if n_contacts < 0:
@@ -111,7 +120,7 @@ class FrameAnalysis:
         self._prepare()
         blocks = getattr(frames, "blocks", None)
         if blocks is not None:
-            for block in blocks():
+            for block in blocks(self.needs):
                 if block.force.shape[1:] != (self.n,):
                     raise ValueError(f"frames from {block.first} have {block.force.shape[1:]} "
                                      f"forces, expected ({self.n},)")
@@ -208,7 +217,7 @@ class Peaks(FrameAnalysis):
             self._single_frame(next(block.frames()))
             if f.shape[0] == 1:
                 return
-            block = Block(block.first + 1, block.times[1:], f[1:], block.dissipated[1:])
+            block = block.cut(1)
             f = block.force
         m, g0 = f.shape[0], len(self.times)
         cols = np.arange(self.n)
@@ -439,6 +448,8 @@ class LastSeen(FrameAnalysis):
     Results: ``dissipated``.
     """
 
+    needs = frozenset({"dissipated"})
+
     def _prepare(self) -> None:
         self.value = np.zeros(self.n)
 
@@ -447,6 +458,8 @@ class LastSeen(FrameAnalysis):
         self.value[seen] = frame.dissipated[seen]
 
     def _block(self, block: Block) -> None:
+        if block.dissipated is None:
+            raise ValueError(f"frames from {block.first} carry no dissipated energy")
         seen = np.isfinite(block.dissipated)
         last = seen.shape[0] - 1 - seen[::-1].argmax(axis=0)
         cols = np.arange(self.n)
@@ -465,6 +478,8 @@ class LargestOverlap(FrameAnalysis):
     yielded reports its current overlap, so this is its largest sampled overlap.
     Results: ``alpha_max``, ``alpha_max_until``.
     """
+
+    needs = frozenset({"alpha_max"})
 
     def __init__(self, n_contacts: int, until: float = np.inf) -> None:
         super().__init__(n_contacts)
@@ -524,6 +539,7 @@ class _Together(FrameAnalysis):
     def __init__(self, n_contacts: int, *parts: FrameAnalysis) -> None:
         super().__init__(n_contacts)
         self.parts = parts
+        self.needs = frozenset().union(*(p.needs for p in parts))
 
     def _prepare(self) -> None:
         for p in self.parts:
