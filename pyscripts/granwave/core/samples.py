@@ -211,6 +211,7 @@ class SampleFrames:
         self.n = len(index)
         self._whole: Block | None = None
         self._forces: list[Block] | None = None
+        self._held = rows.size + self.values.size + self.col.size
 
     def __call__(self) -> Iterator[Frame]:
         for block in self.blocks():
@@ -233,8 +234,8 @@ class SampleFrames:
             yield from self._forces
             return
         # the forces of a pass are kept for the passes that need nothing else, when they take
-        # no more memory than the samples' values already do
-        keep = self._forces is None and self.times.size * self.n <= self.values.size
+        # no more memory than the samples already do (their rows, values and columns)
+        keep = self._forces is None and self.times.size * self.n <= self._held
         kept = []
         for block in self._build(needs):
             if keep:
