@@ -1,6 +1,7 @@
 """What the per-contact analysis costs beside the simulation, as ratios measured in one script.
 
-For each case three runs are made, interleaved, ``--repeats`` times:
+For each case three runs are made, interleaved (in an order rotated each round), ``--repeats``
+times:
 
 - ``sim``: the input alone, without per-contact output (``-var contacts_dump no``): LAMMPS'
   loop time ``L`` is the simulation's cost;
@@ -14,11 +15,12 @@ For each case three runs are made, interleaved, ``--repeats`` times:
   (:mod:`granwave.core.samples`), no text dump.
 
 Each is reported as its wall time over the ``sim`` run's loop time of the same round (median
-[min-max] over rounds); for ``samples`` also its own loop time over ``L`` (the fix runs
-inside the loop); and, less sensitive to other jobs on a shared machine, the CPU time of the
-process over the ``sim`` run's (whole runs, setup included). Cases: the 400-bead chain for
-2 ms at the automatic step for 1e-3 and at 5 ns, and a 317 x 316 (1e5-grain) hexagonal
-packing for 100 us at the automatic step. Usage::
+[min-max] over rounds); for ``samples`` also its wall time over its own loop time (the
+issue's measure, which leaves the samples' cost inside the loop out) and its loop time over
+``L`` (the fix runs inside the loop); and, less sensitive to other jobs on a shared
+machine, the CPU time of the process over the ``sim`` run's (whole runs, setup included).
+Cases: the 400-bead chain for 2 ms at the automatic step for 1e-3 and at 5 ns, and a
+317 x 316 (1e5-grain) hexagonal packing for 100 us at the automatic step. Usage::
 
     python benchmarks/analysis_cost.py --repeats 3 --out /tmp/analysis_cost.md
 """
@@ -133,17 +135,20 @@ def main() -> None:
     args = parser.parse_args()
     names = list(CASES)
     chosen = names if args.cases == "all" else [names[int(k) - 1] for k in args.cases.split(",")]
-    lines = ["| case | text wall / L | samples wall / L | samples loop / L | text CPU / sim "
-             "CPU | samples CPU / sim CPU | L (s) |", "|---|---|---|---|---|---|---|"]
+    lines = ["| case | text wall / L | samples wall / L | samples wall / own loop | samples "
+             "loop / L | text CPU / sim CPU | samples CPU / sim CPU | L (s) |",
+             "|---|---|---|---|---|---|---|---|"]
     for name in chosen:
         runs = CASES[name]()
-        ratios: dict[str, list[float]] = {k: [] for k in ("text", "samples", "loop",
+        ratios: dict[str, list[float]] = {k: [] for k in ("text", "samples", "own", "loop",
                                                               "cpu_text", "cpu")}
         base: list[float] = []
-        for _ in range(args.repeats):
+        for r in range(args.repeats):
             with tempfile.TemporaryDirectory() as tmp:
                 got = {}
-                for k, f in runs.items():
+                order = list(runs)[r % len(runs):] + list(runs)[:r % len(runs)]  # rotated
+                for k in order:
+                    f = runs[k]
                     (Path(tmp) / k).mkdir()
                     cpu = time.process_time()
                     got[k] = (*f(Path(tmp) / k), time.process_time() - cpu)
@@ -151,6 +156,8 @@ def main() -> None:
             base.append(loop0)
             ratios["text"].append(got["text"][0] / loop0)
             ratios["samples"].append(got["samples"][0] / loop0)
+            # the issue's measure: a run's wall time over its own loop time
+            ratios["own"].append(got["samples"][0] / got["samples"][1])
             ratios["loop"].append(got["samples"][1] / loop0)
             # CPU seconds of the process over the sim run's (the whole run, setup included):
             # less sensitive than wall time to other jobs on a shared machine
@@ -158,7 +165,8 @@ def main() -> None:
             ratios["cpu"].append(got["samples"][2] / got["sim"][2])
             print(name, {k: tuple(round(x, 3) for x in v) for k, v in got.items()}, flush=True)
         lines.append(f"| {name} | {_fmt(ratios['text'])} | {_fmt(ratios['samples'])} | "
-                     f"{_fmt(ratios['loop'])} | {_fmt(ratios['cpu_text'])} | "
+                     f"{_fmt(ratios['own'])} | {_fmt(ratios['loop'])} | "
+                     f"{_fmt(ratios['cpu_text'])} | "
                      f"{_fmt(ratios['cpu'])} | {_fmt(base)} |")
     text = "\n".join(lines)
     print(text)
