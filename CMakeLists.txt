@@ -37,7 +37,9 @@ set(GRANWAVE_PLUGIN_SOURCES
   pair_style/fix_dt_gran_ep.cpp
   pair_style/fix_wall_gran_ep.cpp
   pair_style/fix_samples_gran_ep.cpp)
-set(GRANWAVE_LAW_SOURCES pair_style/law_capi.cpp pair_style/dump_rounding.cpp)
+set(GRANWAVE_LAW_SOURCES
+  pair_style/law_capi.cpp
+  pair_style/dump_rounding.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h
   pair_style/contact_record.h
@@ -47,7 +49,8 @@ set(GRANWAVE_HEADERS
   pair_style/halfsine_pulse.h
   pair_style/granwave_warnings.h
   pair_style/fix_dt_gran_ep.h
-  pair_style/fix_wall_gran_ep.h)
+  pair_style/fix_wall_gran_ep.h
+  pair_style/fix_samples_gran_ep.h)
 
 # build id: SHA-256 of (path and SHA-256 of each source, in the order above) and the LAMMPS
 # version, so that identical sources built on the same wheel give identical ids (gw_build_id()

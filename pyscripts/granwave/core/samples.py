@@ -82,9 +82,10 @@ class Samples:
     rows: FloatArray
 
 
-def _records(path: Path) -> tuple[FloatArray, list[tuple[int, float, int, int]]]:
-    """The rows of one spool file, and its records: step, time, the row after the record's
-    header, and its rows."""
+def _records(path: Path) -> tuple[FloatArray, NDArray[np.int64], FloatArray,
+                                  NDArray[np.int64], NDArray[np.int64]]:
+    """The rows of one spool file, and of each record its step, time, the row after its
+    header and its rows."""
     data = np.fromfile(path, dtype=np.float64)
     if data.size % SPOOL_WIDTH:
         raise ValueError(f"{path}: truncated record ({data.size} values, not a multiple of "
@@ -102,9 +103,7 @@ def _records(path: Path) -> tuple[FloatArray, list[tuple[int, float, int, int]]]
                 break
             at = end
         raise ValueError(f"{path}: the record at row {at} is truncated or damaged")
-    out = list(zip(data[heads, 0].astype(np.int64).tolist(), data[heads, 1].tolist(),
-                   (heads + 1).tolist(), rows.tolist(), strict=True))
-    return data, out
+    return data, data[heads, 0].astype(np.int64), data[heads, 1], heads + 1, rows
 
 
 def read_samples(work: Path) -> Samples:
@@ -123,31 +122,31 @@ def read_samples(work: Path) -> Samples:
                    key=lambda p: int(p.name.removeprefix("contacts.r").removesuffix(SUFFIX)))
     if not paths:
         raise ValueError(f"no per-contact samples (contacts.r*{SUFFIX}) in {work}")
-    blocks, base = [], 0
-    merged: dict[int, tuple[float, list[tuple[int, int]]]] = {}
-    for path in paths:
-        data, records = _records(path)
-        seen: set[int] = set()
-        for step, time, at, n in records:
-            if step in seen:
-                continue
-            seen.add(step)
-            merged.setdefault(step, (time, []))[1].append((base + at, n))
+    blocks, steps, times, firsts, sizes, ranks = [], [], [], [], [], []
+    base = 0
+    for rank, path in enumerate(paths):
+        data, step, time, first, size = _records(path)
+        once = np.unique(step, return_index=True)[1]      # each step's first record
         blocks.append(data)
+        steps.append(step[once])
+        times.append(time[once])
+        firsts.append(first[once] + base)
+        sizes.append(size[once])
+        ranks.append(np.full(once.size, rank))
         base += data.shape[0]
     flat = np.concatenate(blocks) if len(blocks) > 1 else blocks[0]
-    steps = np.array(sorted(merged), dtype=np.int64)
-    times = np.array([merged[s][0] for s in steps.tolist()])
-    parts = [part for s in steps.tolist() for part in merged[s][1]]
-    firsts = np.array([a for a, _ in parts], dtype=np.int64)
-    sizes = np.array([n for _, n in parts], dtype=np.int64)
-    start = np.zeros(steps.size + 1, dtype=np.int64)
-    start[1:] = np.cumsum([sum(n for _, n in merged[s][1]) for s in steps.tolist()])
+    step, rank = np.concatenate(steps), np.concatenate(ranks)
+    order = np.lexsort((rank, step))                      # by step, then by rank
+    step, first, size = step[order], np.concatenate(firsts)[order], np.concatenate(sizes)[order]
+    unique, group = np.unique(step, return_index=True)
+    start = np.zeros(unique.size + 1, dtype=np.int64)
+    if unique.size:
+        start[1:] = np.cumsum(np.add.reduceat(size, group))
     # the rows of every kept record, in snapshot order, gathered at once
-    where = np.repeat(firsts - (np.cumsum(sizes) - sizes), sizes) + np.arange(
-        int(sizes.sum()), dtype=np.int64)
+    where = np.repeat(first - (np.cumsum(size) - size), size) + np.arange(
+        int(size.sum()), dtype=np.int64)
     rows = flat[where[:, None], _KEPT[None, :]]
-    return Samples(steps, times, start, rows)
+    return Samples(unique, np.concatenate(times)[order][group], start, rows)
 
 
 def round_like_dump(x: FloatArray, digits: int = DUMP_DIGITS) -> FloatArray:
