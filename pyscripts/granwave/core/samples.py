@@ -254,14 +254,15 @@ class SampleFrames:
             frame = np.repeat(np.arange(j1 - j0), sizes[j0:j1])
             keep = self.col[a:b] >= 0
             at, k, v = frame[keep], self.col[a:b][keep], self.values[a:b][keep]
-            force = np.zeros((j1 - j0, n))
+            # column-major: the analyses reduce over the frames (axis 0), contact by contact
+            force = np.zeros((j1 - j0, n), order="F")
             force[at, k] = v[:, 1]
             dissipated = alpha_max = None
             if "dissipated" in needs:
-                dissipated = np.full((j1 - j0, n), np.nan)
+                dissipated = np.full((j1 - j0, n), np.nan, order="F")
                 dissipated[at, k] = v[:, 2]
             if "alpha_max" in needs:
-                alpha_max = np.full((j1 - j0, n), np.nan)
+                alpha_max = np.full((j1 - j0, n), np.nan, order="F")
                 alpha_max[at, k] = v[:, 0]
             yield Block(j0, self.times[j0:j1], force, dissipated, alpha_max)
 
