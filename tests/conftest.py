@@ -6,7 +6,9 @@ import os
 import shutil
 import subprocess
 import sys
+import warnings
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -77,3 +79,14 @@ def run_lmp(
 
 # parse the last thermo block of LAMMPS output into columns
 thermo_table = parse_thermo
+
+
+@contextmanager
+def no_mixing_warning() -> Iterator[None]:
+    """Fail if the block warns that gran/ep mixes unlike materials (Hertz's E* mixes exactly,
+    so hertz scenes of unlike beads must not)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield
+    mixing = [str(w.message) for w in caught if "mixes different materials" in str(w.message)]
+    assert not mixing, mixing

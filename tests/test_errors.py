@@ -340,26 +340,41 @@ def test_explicit_cross_coefficients_need_no_mixing(lammps_factory: Factory) -> 
     assert lmp.get_thermo("pe") > 0.0
 
 
-def two_materials(log: Path, e2: float = 200e9, nu2: float = 0.29, sy2: float = 800e6) -> str:
+def two_materials(log: Path, e2: float = 200e9, nu2: float = 0.29, sy2: float = 800e6,
+                  model: str = "pag") -> str:
+    second = f"{e2} {nu2}" if model == "hertz" else f"{e2} {nu2} {sy2}"
     return (
         f"log {log}\n"
         + beads(
             [0.0, D - 0.01 * RSTAR],
             ntypes=2,
             types=[1, 2],
-            coeffs=(f"pair_coeff 1 1 {COEFFS['pag']}", f"pair_coeff 2 2 pag {e2} {nu2} {sy2}"),
+            coeffs=(f"pair_coeff 1 1 {COEFFS[model]}", f"pair_coeff 2 2 {model} {second}"),
         )
         + "fix 1 all nve\ntimestep 1e-9\nrun 10\nrun 10\nrun 0\n"
     )
 
 
-def test_mixing_different_materials_warns_once(lammps_factory: Factory, tmp_path: Path) -> None:
+@pytest.mark.parametrize(("model", "why"), [("pag", "the PAG law was fitted"),
+                                             ("thornton", "Thornton's model is derived")])
+def test_mixing_different_materials_warns_once(lammps_factory: Factory, tmp_path: Path,
+                                               model: str, why: str) -> None:
+    """The plastic laws extrapolate a like pair's: one warning, naming the law and sigma_y."""
     log = tmp_path / "log.lammps"
     lmp = lammps_factory()
-    lmp.commands_string(two_materials(log))
+    lmp.commands_string(two_materials(log, model=model))
     found = warnings(log, r"WARNING: Pair gran/ep mixes different materials for types 1 2")
     assert len(found) == 1, found
-    assert "sigma_y = the smaller value 550000000" in found[0]
+    assert f"{why} for spheres of one material (sigma_y = the smaller value 550000000)" \
+        in found[0]
+
+
+def test_mixing_hertz_does_not_warn(lammps_factory: Factory, tmp_path: Path) -> None:
+    """Hertz's E* mixes exactly and has no sigma_y: unlike materials give no warning."""
+    log = tmp_path / "log.lammps"
+    lmp = lammps_factory()
+    lmp.commands_string(two_materials(log, model="hertz"))
+    assert warnings(log, r"WARNING: Pair gran/ep") == []
 
 
 def test_mixing_one_material_does_not_warn(lammps_factory: Factory, tmp_path: Path) -> None:

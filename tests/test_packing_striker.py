@@ -19,7 +19,7 @@ import pytest
 from granwave.cli import main
 from granwave.core.material import material, reduced
 from granwave.packing import PackingScene, run_packing
-from tests.conftest import INPUTS, run_lmp
+from tests.conftest import INPUTS, no_mixing_warning, run_lmp
 
 STEEL = "chrome_steel_52100"
 BRASS = material("brass")
@@ -32,7 +32,7 @@ def striker_run(out: Path, **fields: Any) -> dict[str, Any]:
     granwave packing need more beads); its summary.json."""
     scene = PackingScene(model="hertz", load="striker", v=V, striker_material=material(STEEL),
                          t_end=150e-6, sample_every=10, **fields)
-    with pytest.warns(Warning, match="mixes different materials"):
+    with no_mixing_warning():
         run_packing(scene, out)
     return json.loads((out / "summary.json").read_text())
 

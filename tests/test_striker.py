@@ -18,7 +18,7 @@ from granwave.cli import main
 from granwave.core.dumps import read_local
 from granwave.core.law import effective_modulus
 from granwave.core.material import material, reduced
-from tests.conftest import BRASS, INPUTS, run_lmp
+from tests.conftest import BRASS, INPUTS, no_mixing_warning, run_lmp
 
 STEEL = "chrome_steel_52100"
 # an isolated two-sphere collision: every neighbour gap 1e-3 diameters (9.5 um), more than the
@@ -103,7 +103,7 @@ def test_largest_overlap_hertz(lammps_factory: Callable[..., Any], tmp_path: Pat
 def steel_on_brass(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], Path]:
     """``granwave chain``: a 3 mm steel striker at 1 m/s on 8 Hertz brass beads, 60 us."""
     out = tmp_path_factory.mktemp("striker")
-    with pytest.warns(Warning, match="mixes different materials"):
+    with no_mixing_warning():
         status = main(["chain", "--model", "hertz", "--beads", "8", "--load", "striker",
                        "--v", "1", "--striker-material", STEEL, "--striker-radius", "3e-3",
                        "--t-end", "60e-6", "--sample-every", "20", "--out", str(out)])
