@@ -3,8 +3,9 @@
 The dump path is the independent calculation: LAMMPS writes ``contacts.dump`` (%.12g) in the
 same run (``dump=True``), the dump reader and the streaming analysis read it as granwave did
 before the samples, and every result must be equal bit for bit (the samples are rounded as the
-dump rounds them). Runs: chains at a fixed and an adaptive step, a striker chain, a packing;
-under MPI a packing on two ranks (the ranks' spools merged).
+dump rounds them). Runs: chains at a fixed and an adaptive step, a striker chain, a thornton
+chain, a chain against a rigid wall, a packing; under MPI a packing on two ranks (the ranks'
+spools merged).
 """
 
 from __future__ import annotations
@@ -73,7 +74,7 @@ def test_round_like_dump_is_python_formatting() -> None:
             round_like_dump(x, digits)
 
 
-@pytest.mark.parametrize("kind", ["fixed", "adaptive", "striker"])
+@pytest.mark.parametrize("kind", ["fixed", "adaptive", "striker", "thornton", "wall"])
 def test_chain_samples_equal_the_dump(tmp_path: Path, kind: str,
                                      monkeypatch: pytest.MonkeyPatch) -> None:
     """A chain whose run also writes the dump: the analysis of its samples equals the
@@ -84,6 +85,10 @@ def test_chain_samples_equal_the_dump(tmp_path: Path, kind: str,
         kw["adaptive"] = True
     if kind == "striker":
         kw.update(load="striker", v=1.0, P=None)
+    if kind == "thornton":
+        kw["model"] = "thornton"
+    if kind == "wall":
+        kw["wall"] = "rigid"
     scene = ChainScene(**kw)
     work = tmp_path / "dumped"
     result = run_scene(scene, work, window_contacts=10, dump=True)
