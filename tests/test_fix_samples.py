@@ -17,10 +17,11 @@ import pytest
 from granwave.core.law import effective_modulus
 from granwave.core.samples import read_samples, spool_path
 from tests.conftest import BRASS
+from tests.test_errors import beads
 
 Factory = Callable[..., Any]
 
-E, NU, SY, R = BRASS["E"], BRASS["nu"], BRASS["sigma_y"], BRASS["R"]
+E, NU, R = BRASS["E"], BRASS["nu"], BRASS["R"]
 # beads 1-2 overlap by ALPHA (well below yield: Hertz), beads 2-3 are GAP apart
 ALPHA = 1e-7
 GAP = 1e-6
@@ -29,14 +30,8 @@ GAP = 1e-6
 def three_beads(lmp: Any) -> None:
     """Three brass beads on x: 1 and 2 overlapping by ALPHA, 3 apart from 2 by GAP."""
     x2 = 2 * R - ALPHA
-    lmp.commands_list([
-        "units si", "atom_style sphere", "atom_modify map array", "newton off",
-        "boundary f f f", "region box block -0.03 0.06 -0.03 0.03 -0.03 0.03",
-        "create_box 1 box", "create_atoms 1 single 0 0 0", f"create_atoms 1 single {x2} 0 0",
-        f"create_atoms 1 single {x2 + 2 * R + GAP} 0 0",
-        f"set type 1 diameter {2 * R}", "set type 1 density 8500", "timestep 1e-12",
-        "pair_style gran/ep", f"pair_coeff 1 1 pag {E} {NU} {SY}", "fix move all nve",
-    ])
+    lmp.commands_string(beads([0.0, x2, x2 + 2 * R + GAP])
+                        + "timestep 1e-12\nfix move all nve\n")
 
 
 def test_record_holds_the_touching_pairs_with_their_hertz_force(lammps_factory: Factory,

@@ -45,7 +45,8 @@ _LP = ctypes.POINTER(_Law)
 
 
 @cache
-def _lib() -> ctypes.CDLL:
+def library() -> ctypes.CDLL:
+    """The granwave law library (``LAW_LIBRARY``), every C entry point's signature declared."""
     lib = ctypes.CDLL(library_path(LAW_LIBRARY))
     for name in ("gw_alpha_y", "gw_force_y"):
         getattr(lib, name).argtypes = [_LP, ctypes.c_double]
@@ -61,6 +62,10 @@ def _lib() -> ctypes.CDLL:
     lib.gw_effective_modulus.argtypes = [ctypes.c_double] * 4
     lib.gw_effective_modulus.restype = ctypes.c_double
     lib.gw_min_pulse_steps.restype = ctypes.c_double
+    # values rounded as a %.12g dump writes them (granwave.core.samples.round_like_dump)
+    lib.gw_round_like_dump.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long,
+                                       ctypes.c_int]
+    lib.gw_round_like_dump.restype = ctypes.c_int
     return lib
 
 
@@ -70,17 +75,17 @@ def effective_modulus(E: float, nu: float, E2: float | None = None,
     ``nu2`` not given) E / (2 (1 - nu^2)). The pair style's own function (contact_law.h)."""
     E2 = E if E2 is None else E2
     nu2 = nu if nu2 is None else nu2
-    return float(_lib().gw_effective_modulus(E, nu, E2, nu2))
+    return float(library().gw_effective_modulus(E, nu, E2, nu2))
 
 
 # fewest time steps per half-sine pulse that resolve its shape (halfsine_pulse.h: fix halfsine
 # warns below it)
-MIN_PULSE_STEPS = float(_lib().gw_min_pulse_steps())
+MIN_PULSE_STEPS = float(library().gw_min_pulse_steps())
 
 
 def _names(kind: str) -> dict[str, int]:
     """The C++ list of names of one option (``gw_<kind>_count``/``gw_<kind>_name``), by index."""
-    lib = _lib()
+    lib = library()
     count, name = getattr(lib, f"gw_{kind}_count"), getattr(lib, f"gw_{kind}_name")
     count.restype, name.restype, name.argtypes = ctypes.c_int, ctypes.c_char_p, [ctypes.c_int]
     return {name(k).decode(): k for k in range(count())}
@@ -89,7 +94,7 @@ def _names(kind: str) -> dict[str, int]:
 def _warning_texts() -> dict[str, str]:
     """The plugin's warnings Python recognises (granwave_warnings.h): name -> the text each
     message starts with."""
-    lib = _lib()
+    lib = library()
     count, name, text = lib.gw_warning_count, lib.gw_warning_name, lib.gw_warning_text
     count.restype = ctypes.c_int
     for f in (name, text):
@@ -116,7 +121,7 @@ def check_names(model: str, pag_form: str) -> None:
 
 def build_id() -> str:
     """The plugin build's id: a sha256 of its sources and LAMMPS version (``gw_build_id``)."""
-    fn = _lib().gw_build_id
+    fn = library().gw_build_id
     fn.restype = ctypes.c_char_p
     return str(fn().decode())
 
@@ -208,27 +213,27 @@ class ContactLaw:
 
     def alpha_y(self, rstar: float) -> float:
         """Overlap at the onset of yield, Eq. 2."""
-        return float(_lib().gw_alpha_y(ctypes.byref(self._c), rstar))
+        return float(library().gw_alpha_y(ctypes.byref(self._c), rstar))
 
     def force_y(self, rstar: float) -> float:
         """Force at the onset of yield, Eq. 3."""
-        return float(_lib().gw_force_y(ctypes.byref(self._c), rstar))
+        return float(library().gw_force_y(ctypes.byref(self._c), rstar))
 
     def area_switch(self) -> float:
         """alpha/alpha_y where the area law turns linear (177.6 as printed)."""
-        return float(_lib().gw_area_switch(ctypes.byref(self._c)))
+        return float(library().gw_area_switch(ctypes.byref(self._c)))
 
     def loading_force(self, rstar: float, alpha: ArrayLike) -> NDArray[np.float64]:
         """Force on the first-loading curve (zero for ``alpha <= 0``)."""
         a = _array(alpha)
         out = np.empty_like(a)
-        _lib().gw_loading_force(ctypes.byref(self._c), rstar, a.size, _ptr(a), _ptr(out))
+        library().gw_loading_force(ctypes.byref(self._c), rstar, a.size, _ptr(a), _ptr(out))
         return out
 
     def branch(self, rstar: float, alpha_max: float) -> Branch:
         """Unloading branch that starts on the loading curve at ``alpha_max``."""
         b = _Branch()
-        _lib().gw_branch_of(ctypes.byref(self._c), rstar, alpha_max, ctypes.byref(b))
+        library().gw_branch_of(ctypes.byref(self._c), rstar, alpha_max, ctypes.byref(b))
         return Branch(b.alpha_max, b.f_max, b.alpha_r, b.n)
 
     def force(
@@ -243,18 +248,18 @@ class ContactLaw:
         am = np.ascontiguousarray(np.broadcast_to(_array(alpha_max), a.shape))
         f = np.empty_like(a)
         u = np.empty_like(a)
-        _lib().gw_force_state(
+        library().gw_force_state(
             ctypes.byref(self._c), rstar, a.size, _ptr(a), _ptr(am), _ptr(f), _ptr(u)
         )
         return f, u
 
     def loading_work(self, rstar: float, alpha_a: float, alpha_b: float) -> float:
         """Work of the loading curve from ``alpha_a`` to ``alpha_b``."""
-        return float(_lib().gw_loading_work(ctypes.byref(self._c), rstar, alpha_a, alpha_b))
+        return float(library().gw_loading_work(ctypes.byref(self._c), rstar, alpha_a, alpha_b))
 
     def dissipation(self, rstar: float, alpha_max: ArrayLike) -> NDArray[np.float64]:
         """Energy dissipated by one load-unload cycle up to ``alpha_max``."""
         a = _array(alpha_max)
         out = np.empty_like(a)
-        _lib().gw_dissipation(ctypes.byref(self._c), rstar, a.size, _ptr(a), _ptr(out))
+        library().gw_dissipation(ctypes.byref(self._c), rstar, a.size, _ptr(a), _ptr(out))
         return out

@@ -18,18 +18,16 @@ frames of the streaming analysis, with the values rounded as the dump rounds the
 
 from __future__ import annotations
 
-import ctypes
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import cache
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from granwave.core.contacts import ContactIndex
-from granwave.core.plugin import LAW_LIBRARY, library_path
+from granwave.core.law import library
 from granwave.core.streaming import Block, Frame
 
 FloatArray = NDArray[np.float64]
@@ -163,17 +161,8 @@ def round_like_dump(x: FloatArray, digits: int = DUMP_DIGITS) -> FloatArray:
         raise ValueError(f"round_like_dump: digits must be in [1, 15], got {digits}")
     v = np.ascontiguousarray(x, dtype=np.float64)
     out = np.empty_like(v)
-    _rounding().gw_round_like_dump(v.ctypes.data, out.ctypes.data, v.size, digits)
+    library().gw_round_like_dump(v.ctypes.data, out.ctypes.data, v.size, digits)
     return out
-
-
-@cache
-def _rounding() -> ctypes.CDLL:
-    lib = ctypes.CDLL(library_path(LAW_LIBRARY))
-    lib.gw_round_like_dump.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long,
-                                       ctypes.c_int]
-    lib.gw_round_like_dump.restype = ctypes.c_int
-    return lib
 
 
 class SampleFrames:
