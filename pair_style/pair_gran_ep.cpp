@@ -658,10 +658,9 @@ double PairGranEP::init_one(int i, int j)
     es = GranWave::effective_modulus(e_mod[i][i], nu[i][i], e_mod[j][j], nu[j][j]);
     sy = MIN(sigma_y[i][i], sigma_y[j][j]);
     // Hertz's E* mixes exactly; the plastic laws extrapolate a like pair's (docs, "Mixing")
-    const bool plastic = m != static_cast<int>(Model::HERTZ);
-    const bool differ = e_mod[i][i] != e_mod[j][j] || nu[i][i] != nu[j][j] ||
-        (plastic && sigma_y[i][i] != sigma_y[j][j]);
-    if (plastic && differ && !warned_mixing && comm->me == 0)
+    const bool differ = m != static_cast<int>(Model::HERTZ) &&
+        (e_mod[i][i] != e_mod[j][j] || nu[i][i] != nu[j][j] || sigma_y[i][i] != sigma_y[j][j]);
+    if (differ && !warned_mixing && comm->me == 0)
       error->warning(FLERR,
                      "Pair gran/ep mixes different materials for types {} {}: {} for spheres of "
                      "one material (sigma_y = the smaller value {})",
@@ -669,7 +668,7 @@ double PairGranEP::init_one(int i, int j)
                      m == static_cast<int>(Model::PAG) ? "the PAG law was fitted"
                                                        : "Thornton's model is derived",
                      sy);
-    if (plastic && differ) warned_mixing = 1;
+    if (differ) warned_mixing = 1;
     model[j][i] = model[i][j] = m;
   }
   estar[i][j] = estar[j][i] = es;
