@@ -43,30 +43,30 @@ static void *create_pair(void *lmp)
   return static_cast<Pair *>(new PairGranEP(static_cast<LAMMPS *>(lmp)));
 }
 
-static void *create_halfsine(void *lmp, int argc, char **argv)
+template <class FixStyle> static void *create_fix(void *lmp, int argc, char **argv)
 {
-  return static_cast<Fix *>(new FixHalfSine(static_cast<LAMMPS *>(lmp), argc, argv));
+  return static_cast<Fix *>(new FixStyle(static_cast<LAMMPS *>(lmp), argc, argv));
 }
 
-static void *create_dt(void *lmp, int argc, char **argv)
-{
-  return static_cast<Fix *>(new FixDtGranEP(static_cast<LAMMPS *>(lmp), argc, argv));
-}
+// the fix styles: name, the one-line info LAMMPS prints, creator
+struct granwave_fix {
+  const char *name;
+  const char *info;
+  granwave_creator2 creator;
+};
 
-static void *create_wall(void *lmp, int argc, char **argv)
-{
-  return static_cast<Fix *>(new FixWallGranEP(static_cast<LAMMPS *>(lmp), argc, argv));
-}
-
-static void *create_samples(void *lmp, int argc, char **argv)
-{
-  return static_cast<Fix *>(new FixSamplesGranEP(static_cast<LAMMPS *>(lmp), argc, argv));
-}
-
-static void *create_history(void *lmp, int argc, char **argv)
-{
-  return static_cast<Fix *>(new FixGranEPHistory(static_cast<LAMMPS *>(lmp), argc, argv));
-}
+static const granwave_fix FIXES[] = {
+    {"GRAN_EP_HISTORY", "per-atom contact history of pair gran/ep (created by the pair style)",
+     &create_fix<FixGranEPHistory>},
+    {"halfsine", "half-sine force pulse on a group, with the work it does",
+     &create_fix<FixHalfSine>},
+    {"dt/gran_ep", "adaptive time step from the stiffest gran/ep contact and the pulse",
+     &create_fix<FixDtGranEP>},
+    {"wall/gran_ep", "flat wall touching beads through the gran/ep law, with history",
+     &create_fix<FixWallGranEP>},
+    {"samples/gran_ep", "per-contact samples of gran/ep to a binary spool, without a dump",
+     &create_fix<FixSamplesGranEP>},
+};
 
 /* ---------------------------------------------------------------------- */
 
@@ -85,28 +85,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   add(&rec, lmp);
 
   rec.style = "fix";
-  rec.name = "GRAN_EP_HISTORY";
-  rec.info = "per-atom contact history of pair gran/ep (created by the pair style)";
-  rec.creator.v2 = &create_history;
-  add(&rec, lmp);
-
-  rec.name = "halfsine";
-  rec.info = "half-sine force pulse on a group, with the work it does";
-  rec.creator.v2 = &create_halfsine;
-  add(&rec, lmp);
-
-  rec.name = "dt/gran_ep";
-  rec.info = "adaptive time step from the stiffest gran/ep contact and the pulse";
-  rec.creator.v2 = &create_dt;
-  add(&rec, lmp);
-
-  rec.name = "wall/gran_ep";
-  rec.info = "flat wall touching beads through the gran/ep law, with history";
-  rec.creator.v2 = &create_wall;
-  add(&rec, lmp);
-
-  rec.name = "samples/gran_ep";
-  rec.info = "per-contact samples of gran/ep to a binary spool, without a dump";
-  rec.creator.v2 = &create_samples;
-  add(&rec, lmp);
+  for (const granwave_fix &fix : FIXES) {
+    rec.name = fix.name;
+    rec.info = fix.info;
+    rec.creator.v2 = fix.creator;
+    add(&rec, lmp);
+  }
 }
