@@ -159,6 +159,15 @@ def granwave(*args: str, nprocs: int = 1) -> subprocess.CompletedProcess[str]:
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=False)
 
 
+def serial_and_two_ranks(args: list[str], tmp_path: Path) -> None:
+    """``granwave *args`` serial into tmp_path/serial and on 2 MPI ranks into tmp_path/two,
+    both succeeding."""
+    serial = granwave(*args, "--out", str(tmp_path / "serial"))
+    assert serial.returncode == 0, serial.stderr
+    two = granwave(*args, "--out", str(tmp_path / "two"), nprocs=2)
+    assert two.returncode == 0, two.stderr
+
+
 def test_packing_file_describes_the_packing(tmp_path: Path) -> None:
     """``--packing FILE`` needs no --lattice, --across or --rows: the file's lattice and counts
     are taken (and the run reproduces the lattice's own, byte for byte); given, they must
@@ -238,10 +247,7 @@ def test_mpi_equals_serial(tmp_path: Path) -> None:
     """mpiexec -n 2 granwave packing: one LAMMPS on two ranks, the same files as serial."""
     args = ["packing", "--lattice", "hex", "--across", "11", "--rows", "9", "--load", "bead",
             "--direction", "60", "--t-end", "40e-6"]
-    serial = granwave(*args, "--out", str(tmp_path / "serial"))
-    assert serial.returncode == 0, serial.stderr
-    two = granwave(*args, "--out", str(tmp_path / "two"), nprocs=2)
-    assert two.returncode == 0, two.stderr
+    serial_and_two_ranks(args, tmp_path)
     assert json.loads((tmp_path / "two" / "summary.json").read_text())["ranks"] == 2
     assert (tmp_path / "two" / "atoms.csv").read_text() == (
         tmp_path / "serial" / "atoms.csv").read_text()

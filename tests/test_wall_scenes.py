@@ -197,14 +197,11 @@ def test_chain_wall_killed_mid_contact_and_resumed(tmp_path: Path) -> None:
 def test_packing_wall_two_ranks_equal_serial(tmp_path: Path) -> None:
     """mpiexec -n 2 granwave packing --wall rigid: the wall's samples, impulse and dissipation
     (its contacts yield) equal the serial run's to 1e-10."""
-    from tests.test_packing import granwave  # noqa: PLC0415
+    from tests.test_packing import serial_and_two_ranks  # noqa: PLC0415
 
     args = ["packing", "--lattice", "hex", "--across", "5", "--rows", "6", "--load", "bead",
             "--t-end", "150e-6", "--wall", "rigid"]
-    serial = granwave(*args, "--out", str(tmp_path / "serial"))
-    assert serial.returncode == 0, serial.stderr
-    two = granwave(*args, "--out", str(tmp_path / "two"), nprocs=2)
-    assert two.returncode == 0, two.stderr
+    serial_and_two_ranks(args, tmp_path)
     one, both = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("serial",
                                                                                   "two"))
     assert both["ranks"] == 2 and one["wall_dissipated_J"] > 0
