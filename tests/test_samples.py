@@ -24,11 +24,19 @@ from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_frames
 from granwave.core.samples import (
     SampleFrames,
+    Samples,
     read_samples,
     round_like_dump,
     spool_path,
 )
-from granwave.core.streaming import Analysed, analyse_contacts
+from granwave.core.streaming import (
+    Analysed,
+    Frame,
+    FrameAnalysis,
+    LargestOverlap,
+    LastSeen,
+    analyse_contacts,
+)
 from granwave.packing import PackingScene, run_packing
 from tests.conftest import BIN
 
@@ -74,6 +82,36 @@ def test_round_like_dump_is_python_formatting() -> None:
             round_like_dump(x, digits)
 
 
+def test_listed_rows_by_hand() -> None:
+    """The analyses that read the listed rows at once, on rows written by hand: two contacts
+    of a 3-bead chain over three frames, contact 1 listed in frames 0 and 2, contact 0 (beads
+    2-3 written the other way round) in frame 1 only, and a pair outside the chain."""
+    rows = np.array([[1, 2, 5e-9, 10.0, 4e-6],       # frame 0: contact 0 (beads 1-2)
+                     [3, 2, 7e-9, 20.0, 3e-6],       # frame 1: contact 1 (beads 2-3)
+                     [1, 3, 9e-9, 30.0, 9e-6],       # frame 1: no contact of the chain
+                     [1, 2, 4e-9, 5.0, 2e-6]])       # frame 2: contact 0 again, unloading
+    samples = Samples(steps=np.array([0, 10, 20]), times=np.array([0.0, 1.0, 2.0]),
+                      start=np.array([0, 1, 3, 4]), rows=rows)
+    frames = SampleFrames(samples, ContactIndex.chain(3), dt=0.1)
+    last = LastSeen(2).run(frames)["dissipated"]
+    assert last.tolist() == [2e-6, 3e-6]             # the last listed, not the largest
+    seen = LargestOverlap(2, until=1.5).run(frames)   # until: frames 0 and 1 (t 0, 1)
+    assert seen["alpha_max"].tolist() == [5e-9, 7e-9]
+    assert seen["alpha_max_until"].tolist() == [5e-9, 7e-9]
+    early = LargestOverlap(2, until=0.5).run(frames)["alpha_max_until"]
+    assert early.tolist() == [5e-9, 0.0]             # contact 1 not listed yet
+
+    class Needy(FrameAnalysis):
+        needs = frozenset({"dissipated"})
+
+        def _single_frame(self, frame: Frame) -> None:
+            pass
+
+    # an analysis that reads more than the forces, without a _listed, is refused by name
+    with pytest.raises(NotImplementedError, match=r"Needy reads \['dissipated'\], which blocks"):
+        Needy(2).run(frames)
+
+
 @pytest.mark.parametrize("kind", ["fixed", "adaptive", "striker", "thornton", "wall"])
 def test_chain_samples_equal_the_dump(tmp_path: Path, kind: str,
                                      monkeypatch: pytest.MonkeyPatch) -> None:
@@ -99,6 +137,11 @@ def test_chain_samples_equal_the_dump(tmp_path: Path, kind: str,
     spooled = analyse_contacts(frames, index.pairs, window_contacts=10, overlaps=True)
     assert text.times.size > 50
     assert differing(text, spooled) == []
+    # frame by frame (the alpha_max and dissipation of every frame filled, not the listed
+    # rows read at once)
+    one_by_one = analyse_contacts(lambda: frames(), index.pairs, window_contacts=10,
+                                  overlaps=True)
+    assert differing(text, one_by_one) == []
     # in blocks of 1, 2 and 7 frames: the state carried from block to block
     for frames_per_block in (1, 2, 7):
         monkeypatch.setattr(samples_module, "BLOCK_VALUES", frames_per_block * len(index))

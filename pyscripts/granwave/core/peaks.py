@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from granwave.core.contacts import ContactIndex
 from granwave.core.dumps import contact_frames
 from granwave.core.law import ContactLaw
-from granwave.core.samples import read_samples, sample_frames
+from granwave.core.samples import SampleFrames, read_samples
 from granwave.core.streaming import LargestOverlap
 
 # a contact's peak is final when its alpha_max at this fraction of t_end is its last one
@@ -98,7 +98,7 @@ def final_alpha_max(source: str | Path, index: ContactIndex, dt: float, t_end: f
     ``source`` is a per-contact dump, or a run's directory holding its in-process samples
     (:mod:`granwave.core.samples`).
     """
-    frames = (sample_frames(read_samples(Path(source)), index, dt) if Path(source).is_dir()
+    frames = (SampleFrames(read_samples(Path(source)), index, dt) if Path(source).is_dir()
               else contact_frames(source, index, dt))
     seen = LargestOverlap(len(index), until=FINAL_BEFORE * t_end).run(frames)
     last = np.asarray(seen["alpha_max"])

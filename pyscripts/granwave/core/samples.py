@@ -11,7 +11,7 @@ fix flushes the spool at the end of every ``run`` (a checkpoint's recorded size 
 record boundary).
 
 :func:`read_samples` merges the ranks' spools into the snapshots ``dump local`` would have
-written (rows in rank order, each step once) and :func:`sample_frames` turns them into the
+written (rows in rank order, each step once) and :class:`SampleFrames` turns them into the
 frames of the streaming analysis, with the values rounded as the dump rounds them
 (:func:`round_like_dump`), so the analysis sees the same numbers bit for bit.
 """
@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from granwave.core.contacts import ContactIndex
 from granwave.core.law import library
-from granwave.core.streaming import Block, Frame
+from granwave.core.streaming import Block, Frame, Listed
 
 FloatArray = NDArray[np.float64]
 
@@ -46,9 +46,7 @@ _KEPT = np.array([0, 1, 3, 4, 5])
 DUMP_DIGITS = 12
 TIME_DIGITS = 16
 SUFFIX = ".samples"
-# the arrays a block may carry besides the force (FrameAnalysis.needs)
-ALL_FIELDS = frozenset({"dissipated", "alpha_max"})
-# values per array of a block of frames built at once by sample_frames (8 bytes each)
+# values per block of forces SampleFrames builds at once (8 bytes each)
 BLOCK_VALUES = 2_000_000
 
 
@@ -192,47 +190,56 @@ class SampleFrames:
         columns, found = index.columns(rows[:, 0], rows[:, 1])
         self.col = np.full(rows.shape[0], -1, dtype=np.int64)
         self.col[found] = columns
-        self.values = round_like_dump(rows[:, 2:5]) if round_values else rows[:, 2:5]
+        self.read = round_like_dump if round_values else _exact
+        # every frame's forces are read; the other values only where an analysis keeps them
+        self.force = self.read(rows[:, SPOOL_COLUMNS.index("force")])
+        self.values = {name: rows[:, SPOOL_COLUMNS.index(name)]
+                       for name in ("alpha_max", "dissipated")}
         self.times = (samples.steps * dt if dt is not None else
                       np.array([float(f"{t:.{TIME_DIGITS}g}") for t in samples.times.tolist()]))
         self.start = samples.start
         self.n = len(index)
-        self._whole: Block | None = None
-        self._forces: list[Block] | None = None
-        self._held = rows.size + self.values.size + self.col.size
+        self._kept: list[Block] | None = None
+        self._held = rows.size + self.force.size + self.col.size
 
     def __call__(self) -> Iterator[Frame]:
+        listed = self.listed()
         for block in self.blocks():
-            yield from block.frames()
+            for frame in block.frames():
+                a, b = int(self.start[frame.index]), int(self.start[frame.index + 1])
+                col = self.col[a:b]
+                keep = col >= 0
+                values = {}
+                for name in ("dissipated", "alpha_max"):
+                    values[name] = np.full(self.n, np.nan)
+                    values[name][col[keep]] = listed.read(listed.values[name][a:b][keep])
+                yield Frame(frame.index, frame.time, frame.force, **values)
 
-    def blocks(self, needs: frozenset[str] = ALL_FIELDS) -> Iterator[Block]:
-        """The frames a block at a time (the analyses take them so, :class:`Block`), with the
-        force and those of ``dissipated`` and ``alpha_max`` that ``needs`` names; a run that
-        fits in one block is filled once, whole, for all the passes."""
-        if self._whole is not None:
-            yield self._whole
+    def listed(self) -> Listed:
+        """The listed rows of every frame, at once (for the analyses that read more than the
+        forces, :attr:`granwave.core.streaming.FrameAnalysis.needs`)."""
+        return Listed(self.times, self.start, self.col, self.values, self.read)
+
+    def blocks(self) -> Iterator[Block]:
+        """The frames' forces a block at a time (the analyses take them so, :class:`Block`).
+
+        The blocks of the first pass are kept for the others when they fit in one block or
+        take no more memory than the samples already do (their rows, forces and columns).
+        """
+        if self._kept is not None:
+            yield from self._kept
             return
-        if self.times.size * self.n <= BLOCK_VALUES:
-            built = list(self._build(ALL_FIELDS))
-            if len(built) == 1:
-                self._whole = built[0]
-            yield from built
-            return
-        if self._forces is not None and not needs:
-            yield from self._forces
-            return
-        # the forces of a pass are kept for the passes that need nothing else, when they take
-        # no more memory than the samples already do (their rows, values and columns)
-        keep = self._forces is None and self.times.size * self.n <= self._held
+        size = self.times.size * self.n
+        keep = size <= max(BLOCK_VALUES, self._held)
         kept = []
-        for block in self._build(needs):
+        for block in self._build():
             if keep:
-                kept.append(Block(block.first, block.times, block.force))
+                kept.append(block)
             yield block
         if keep:
-            self._forces = kept
+            self._kept = kept
 
-    def _build(self, needs: frozenset[str]) -> Iterator[Block]:
+    def _build(self) -> Iterator[Block]:
         n, frames = self.n, self.times.size
         sizes = np.diff(self.start)
         # frames are filled a block at a time (one scatter per block), its memory bounded
@@ -242,24 +249,15 @@ class SampleFrames:
             a, b = int(self.start[j0]), int(self.start[j1])
             frame = np.repeat(np.arange(j1 - j0), sizes[j0:j1])
             keep = self.col[a:b] >= 0
-            at, k, v = frame[keep], self.col[a:b][keep], self.values[a:b][keep]
             # column-major: the analyses reduce over the frames (axis 0), contact by contact
             force = np.zeros((j1 - j0, n), order="F")
-            force[at, k] = v[:, 1]
-            dissipated = alpha_max = None
-            if "dissipated" in needs:
-                dissipated = np.full((j1 - j0, n), np.nan, order="F")
-                dissipated[at, k] = v[:, 2]
-            if "alpha_max" in needs:
-                alpha_max = np.full((j1 - j0, n), np.nan, order="F")
-                alpha_max[at, k] = v[:, 0]
-            yield Block(j0, self.times[j0:j1], force, dissipated, alpha_max)
+            force[frame[keep], self.col[a:b][keep]] = self.force[a:b][keep]
+            yield Block(j0, self.times[j0:j1], force)
 
 
-def sample_frames(samples: Samples, index: ContactIndex, dt: float | None,
-                  round_values: bool = True) -> Iterator[Frame]:
-    """One pass of :class:`SampleFrames` over the samples."""
-    return SampleFrames(samples, index, dt, round_values)()
+def _exact(x: FloatArray) -> FloatArray:
+    """Values as LAMMPS computed them (SampleFrames without the dump's rounding)."""
+    return np.asarray(x, dtype=np.float64)
 
 
 def spool_sizes(work: Path) -> dict[str, int]:

@@ -18,7 +18,7 @@ run) and returns :class:`~granwave.core.contacts.ContactResults`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,31 +62,46 @@ class Frame:
 
 @dataclass(frozen=True)
 class Block:
-    """Consecutive frames at once (rows are frames, as :class:`Frame`'s arrays stacked):
-    ``first`` is the index of the first, ``times`` their times. A source may leave out
-    ``dissipated`` and ``alpha_max`` (None) when the analysis does not need them
-    (:attr:`FrameAnalysis.needs`)."""
+    """Consecutive frames' forces at once (rows are frames, as :class:`Frame`'s force arrays
+    stacked): ``first`` is the index of the first, ``times`` their times. The other per-contact
+    values come from the same source as :class:`Listed` rows."""
 
     first: int
     times: FloatArray
     force: FloatArray
-    dissipated: FloatArray | None = None
-    alpha_max: FloatArray | None = None
 
     def frames(self) -> Iterator[Frame]:
-        """The block's frames one by one."""
-        missing = np.full(self.force.shape[1:], np.nan) if self.dissipated is None else None
+        """The block's frames one by one (without dissipation: NaN, and no alpha_max)."""
+        missing = np.full(self.force.shape[1:], np.nan)
         for j in range(self.times.size):
-            yield Frame(self.first + j, float(self.times[j]), self.force[j],
-                        missing if self.dissipated is None else self.dissipated[j],
-                        None if self.alpha_max is None else self.alpha_max[j])
+            yield Frame(self.first + j, float(self.times[j]), self.force[j], missing)
 
     def cut(self, start: int, stop: int | None = None) -> Block:
         """Frames ``start:stop`` of the block."""
         part = slice(start, stop)
-        return Block(self.first + start, self.times[part], self.force[part],
-                     None if self.dissipated is None else self.dissipated[part],
-                     None if self.alpha_max is None else self.alpha_max[part])
+        return Block(self.first + start, self.times[part], self.force[part])
+
+
+@dataclass(frozen=True)
+class Listed:
+    """The rows a source of blocks listed, in frame order: row ``r`` is contact ``col[r]``
+    (-1: a pair outside the index) in the frame whose rows are ``start[j]:start[j + 1]``.
+
+    ``values`` holds each row's ``alpha_max`` and ``dissipated`` as the source has them;
+    ``read`` turns values into what a frame would carry (the dump's rounding, done only on the
+    values an analysis keeps: a non-decreasing map, so the largest of the values read is the
+    value read of the largest).
+    """
+
+    times: FloatArray
+    start: NDArray[np.int64]
+    col: NDArray[np.int64]
+    values: Mapping[str, FloatArray]
+    read: Callable[[FloatArray], FloatArray]
+
+    def upto(self, until: float) -> int:
+        """The number of rows of the frames whose time is at most ``until``."""
+        return int(self.start[int(np.searchsorted(self.times, until, side="right"))])
 
 
 def _upto(block: Block, until: float) -> Block:
@@ -99,12 +114,13 @@ class FrameAnalysis:
     """Base of the analyses: ``run(frames)`` calls ``_prepare``, ``_single_frame`` per frame
     and ``_conclude``, and returns ``self.results`` (a dict).
 
-    A source of frames that has a ``blocks(needs)`` method (:class:`granwave.core.samples.
-    SampleFrames`) is taken a :class:`Block` at a time: ``_block`` then updates the state
-    with all its frames at once, with the same operations on the same values as
+    A source of frames that has a ``blocks()`` method (:class:`granwave.core.samples.
+    SampleFrames`) is taken a :class:`Block` of forces at a time: ``_block`` then updates the
+    state with all its frames at once, with the same operations on the same values as
     ``_single_frame`` frame by frame (the results are equal bit for bit); by default it does
-    call ``_single_frame`` per frame. ``needs`` names the block arrays the analysis reads
-    besides the force (:attr:`needs`), so that the source builds no others.
+    call ``_single_frame`` per frame. The source's other values come as its ``listed()`` rows
+    (:class:`Listed`), which an analysis that reads them (:attr:`needs` names them) takes at
+    once in ``_listed`` instead of the blocks.
     """
 
     needs: frozenset[str] = frozenset()
@@ -119,8 +135,10 @@ class FrameAnalysis:
         """Analyse ``frames`` in order and return the results."""
         self._prepare()
         blocks = getattr(frames, "blocks", None)
-        if blocks is not None:
-            for block in blocks(self.needs):
+        if blocks is not None and self.needs:
+            self._listed(frames.listed())  # type: ignore[attr-defined]
+        elif blocks is not None:
+            for block in blocks():
                 if block.force.shape[1:] != (self.n,):
                     raise ValueError(f"frames from {block.first} have {block.force.shape[1:]} "
                                      f"forces, expected ({self.n},)")
@@ -134,6 +152,11 @@ class FrameAnalysis:
                 self._single_frame(frame)
         self._conclude()
         return self.results
+
+    def _listed(self, listed: Listed) -> None:
+        """Update the state with a source's listed rows (an analysis with :attr:`needs`)."""
+        raise NotImplementedError(f"{type(self).__name__} reads {sorted(self.needs)}, which "
+                                  "blocks of frames do not carry, and has no _listed")
 
     def _block(self, block: Block) -> None:
         """Update the state with the frames of ``block`` (by default one at a time)."""
@@ -383,7 +406,17 @@ class LeadingPulse(FrameAnalysis):
         rows = np.arange(m)[:, None]
         cols = np.arange(self.n)
         s = self.state
-        prev = np.vstack([self.prev[None, :], f])      # prev[r]: the sample before row r
+
+        def before(r: NDArray[np.int64]) -> FloatArray:
+            # each contact's sample before its row r (for row 0 the one before the block)
+            return np.where(r > 0, f[np.maximum(r - 1, 0), cols], self.prev)
+
+        def against(op: np.ufunc) -> NDArray[np.bool_]:
+            # op(sample, the sample before it) at every row
+            out = np.empty((m, self.n), dtype=bool, order="F")
+            op(f[0], self.prev, out=out[0])
+            op(f[1:], f[:-1], out=out[1:])
+            return out
 
         def first(cond: NDArray[np.bool_], after: NDArray[np.int64],
                   ) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
@@ -397,30 +430,30 @@ class LeadingPulse(FrameAnalysis):
         start, found = first(f >= self.min_fraction * self.top, np.full(self.n, -1))
         began = wait & found
         self.hj[began] = f[start, cols][began]
-        self.hjm[began] = prev[start, cols][began]
+        self.hjm[began] = before(start)[began]
         # climbing (from before the block, or from the start): past the peak at the first
         # sample below the one before it
         climb = (s == _CLIMB) | began
         after = np.where(began, start, -1)
-        past_at, found = first(~(f >= prev[:m]), after)
+        past_at, found = first(~against(np.greater_equal), after)
         past = climb & found
         still = climb & ~found
         hjm_at = np.maximum(past_at - 1, 0)
         moved = past & (past_at >= 1)
-        self.hjm[moved] = prev[hjm_at, cols][moved]
-        self.hj[past] = prev[past_at, cols][past]
+        self.hjm[moved] = before(hjm_at)[moved]
+        self.hj[past] = before(past_at)[past]
         self.hjp[past] = f[past_at, cols][past]
         self.hi[past] = f[past_at, cols][past]
         self.hj[still] = f[m - 1][still]
-        self.hjm[still] = prev[m - 1][still]
+        self.hjm[still] = before(np.full(self.n, m - 1))[still]
         # descending (from before the block, or from the peak): done at the first sample above
         # the one before it
         down = (s == _DESCEND) | past
         after = np.where(past, past_at, -1)
-        done_at, found = first(~(f <= prev[:m]), after)
+        done_at, found = first(~against(np.less_equal), after)
         done = down & found
         falling = down & ~found
-        self.hi[done] = prev[done_at, cols][done]
+        self.hi[done] = before(done_at)[done]
         self.hi[falling] = f[m - 1][falling]
         s[began | still] = _CLIMB
         s[falling] = _DESCEND
@@ -457,14 +490,13 @@ class LastSeen(FrameAnalysis):
         seen = np.isfinite(frame.dissipated)
         self.value[seen] = frame.dissipated[seen]
 
-    def _block(self, block: Block) -> None:
-        if block.dissipated is None:
-            raise ValueError(f"frames from {block.first} carry no dissipated energy")
-        seen = np.isfinite(block.dissipated)
-        last = seen.shape[0] - 1 - seen[::-1].argmax(axis=0)
-        cols = np.arange(self.n)
-        ever = seen[last, cols]
-        self.value[ever] = block.dissipated[last, cols][ever]
+    def _listed(self, listed: Listed) -> None:
+        raw = listed.values["dissipated"]
+        keep = (listed.col >= 0) & np.isfinite(raw)
+        last = np.full(self.n, -1, dtype=np.int64)     # each contact's last row
+        np.maximum.at(last, listed.col[keep], np.flatnonzero(keep))
+        ever = last >= 0
+        self.value[ever] = listed.read(raw[last[ever]])
 
     def _conclude(self) -> None:
         self.results = {"dissipated": self.value}
@@ -496,13 +528,14 @@ class LargestOverlap(FrameAnalysis):
         if frame.time <= self.until:
             np.fmax(self.early, frame.alpha_max, out=self.early)
 
-    def _block(self, block: Block) -> None:
-        if block.alpha_max is None:
-            raise ValueError(f"frames from {block.first} carry no alpha_max")
-        np.fmax(self.value, np.fmax.reduce(block.alpha_max, axis=0), out=self.value)
-        early = _upto(block, self.until).alpha_max
-        if early is not None and early.shape[0]:
-            np.fmax(self.early, np.fmax.reduce(early, axis=0), out=self.early)
+    def _listed(self, listed: Listed) -> None:
+        early = slice(listed.upto(self.until))
+        for state, rows in ((self.value, slice(None)), (self.early, early)):
+            col, raw = listed.col[rows], listed.values["alpha_max"][rows]
+            keep = col >= 0
+            top = np.full(self.n, np.nan)
+            np.fmax.at(top, col[keep], raw[keep])
+            np.fmax(state, listed.read(top), out=state)
 
     def _conclude(self) -> None:
         self.results = {"alpha_max": self.value, "alpha_max_until": self.early}
@@ -534,27 +567,37 @@ class Window(FrameAnalysis):
 
 
 class _Together(FrameAnalysis):
-    """Several analyses run in one pass over the frames."""
+    """Several analyses run in one pass over the frames (from a source of blocks, those that
+    read its listed rows read them first, apart)."""
 
     def __init__(self, n_contacts: int, *parts: FrameAnalysis) -> None:
         super().__init__(n_contacts)
         self.parts = parts
-        self.needs = frozenset().union(*(p.needs for p in parts))
+        self.passing = parts
+
+    def run(self, frames: Iterable[Frame]) -> dict[str, object]:
+        self.passing = self.parts
+        if hasattr(frames, "blocks"):
+            for p in self.parts:
+                if p.needs:
+                    p.run(frames)
+            self.passing = tuple(p for p in self.parts if not p.needs)
+        return super().run(frames)
 
     def _prepare(self) -> None:
-        for p in self.parts:
+        for p in self.passing:
             p._prepare()
 
     def _single_frame(self, frame: Frame) -> None:
-        for p in self.parts:
+        for p in self.passing:
             p._single_frame(frame)
 
     def _block(self, block: Block) -> None:
-        for p in self.parts:
+        for p in self.passing:
             p._block(block)
 
     def _conclude(self) -> None:
-        for p in self.parts:
+        for p in self.passing:
             p._conclude()
 
 
