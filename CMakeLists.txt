@@ -39,7 +39,8 @@ set(GRANWAVE_PLUGIN_SOURCES
   pair_style/fix_samples_gran_ep.cpp)
 set(GRANWAVE_LAW_SOURCES
   pair_style/law_capi.cpp
-  pair_style/dump_rounding.cpp)
+  pair_style/dump_rounding.cpp
+  pair_style/dump_parsing.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h
   pair_style/contact_record.h

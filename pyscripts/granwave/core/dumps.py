@@ -9,6 +9,7 @@ one snapshot at a time (:func:`read_local`); MDAnalysis cannot read them.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from granwave.core.contacts import ContactIndex
+from granwave.core.law import library
 from granwave.core.streaming import Frame
 
 
@@ -68,42 +70,52 @@ def _snapshots(path: str | Path, count_item: str, rows_item: str, kind: str,
                                    NDArray[np.float64]]]:
     """The snapshots of a LAMMPS text dump: step, time (None unless the dump writes
     ``ITEM: TIME``), the header lines between the count and the rows, the column names and the
-    rows (float64).
+    rows (float64, each number as ``float()`` parses it).
 
     ``count_item`` is what follows ``ITEM: NUMBER OF`` (``ENTRIES`` or ``ATOMS``),
     ``rows_item`` the item that names the columns (``ENTRIES`` or ``ATOMS``) and ``kind`` the
     name of such a dump in messages.
     """
-    with open(path) as fh:
+    count, rows_head = f"ITEM: NUMBER OF {count_item}".encode(), f"ITEM: {rows_item}".encode()
+    with open(path, "rb") as fh:
         while True:
             line = fh.readline()
             if not line:
                 return
             time = None
-            if line.startswith("ITEM: TIME") and not line.startswith("ITEM: TIMESTEP"):
+            if line.startswith(b"ITEM: TIME") and not line.startswith(b"ITEM: TIMESTEP"):
                 time = float(fh.readline())
                 line = fh.readline()
-            if not line.startswith("ITEM: TIMESTEP"):
-                raise ValueError(f"{path}: expected 'ITEM: TIMESTEP', got {line.strip()!r}")
+            if not line.startswith(b"ITEM: TIMESTEP"):
+                raise ValueError(f"{path}: expected 'ITEM: TIMESTEP', got "
+                                 f"{line.decode(errors='replace').strip()!r}")
             step = int(fh.readline())
-            if not fh.readline().startswith(f"ITEM: NUMBER OF {count_item}"):
+            if not fh.readline().startswith(count):
                 raise ValueError(f"{path}: step {step} is not a {kind} snapshot")
             rows = int(fh.readline())
             header: list[str] = []
             line = fh.readline()
-            while not line.startswith(f"ITEM: {rows_item}"):
+            while not line.startswith(rows_head):
                 if not line:
                     raise ValueError(f"{path}: step {step} has no {rows_item} header")
-                header.append(line)
+                header.append(line.decode())
                 line = fh.readline()
-            columns = tuple(line.split()[2:])
-            text = [fh.readline() for _ in range(rows)]
-            if rows and not text[-1]:
-                raise ValueError(f"{path}: step {step} is truncated")
-            data = (
-                np.loadtxt(text, ndmin=2) if rows else np.empty((0, len(columns)), dtype=float)
-            )
-            yield step, time, header, columns, data
+            columns = tuple(line.decode().split()[2:])
+            text = b"".join(itertools.islice(fh, rows))
+            yield step, time, header, columns, _rows(text, rows, len(columns), path, step)
+
+
+def _rows(text: bytes, rows: int, width: int, path: str | Path, step: int,
+          ) -> NDArray[np.float64]:
+    """The ``rows`` lines of ``width`` numbers in ``text``, as an array (parsed in C)."""
+    data = np.empty((rows, width), dtype=np.float64)
+    whole = library().gw_parse_rows(text, rows, width, data.ctypes.data)
+    if whole < rows:
+        line = text.split(b"\n")[whole].decode(errors="replace").strip()
+        what = "is truncated" if not line and whole == text.count(b"\n") else (
+            f"has no {width} numbers on its row {whole + 1}: {line[:80]!r}")
+        raise ValueError(f"{path}: step {step} {what}")
+    return data
 
 
 def read_local(path: str | Path) -> Iterator[LocalFrame]:

@@ -66,6 +66,10 @@ def library() -> ctypes.CDLL:
     lib.gw_round_like_dump.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long,
                                        ctypes.c_int]
     lib.gw_round_like_dump.restype = ctypes.c_int
+    # the numbers of a text dump's rows (granwave.core.dumps)
+    lib.gw_parse_rows.argtypes = [ctypes.c_char_p, ctypes.c_long, ctypes.c_long,
+                                  ctypes.c_void_p]
+    lib.gw_parse_rows.restype = ctypes.c_long
     return lib
 
 
