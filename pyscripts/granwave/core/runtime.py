@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -151,7 +152,13 @@ def run_input(
     try:
         if resumed:
             lmp.command(f"log {log} append")
-        lmp.file(str(input_file))
+        try:
+            lmp.file(str(input_file))
+        except Exception as exc:  # noqa: BLE001  (LAMMPS errors are plain Exceptions)
+            refused = stopped_input(log, exc)
+            if refused is None:
+                raise
+            raise refused from exc
         pieces = _Pieces(lmp, work, variables, every, resumed, rank)
         if t_end is not None:
             _run_until(lmp, t_end, steps, progress, chunks, pieces)
@@ -254,6 +261,22 @@ def _run_until(lmp: Any, t_end: float, steps: int,
             progress(min(steps, round(steps * float(lmp.get_thermo("time")) / t_end)), steps)
     # a run ended by the fix skips the output of its last step: a run of 0 steps writes it
     lmp.command("run 0 post no")
+
+
+# the command a granwave input stops at, after printing why (an unknown command: an error that
+# lmp -in exits on and the Python module raises, where quit would end the Python process)
+STOP_COMMAND = "stop_with_error"
+_SAID = re.compile(r"^granwave [\w.]+\.in: .*$", re.MULTILINE)
+
+
+def stopped_input(log: Path, error: Exception) -> RuntimeError | None:
+    """Where a LAMMPS error is a granwave input's stop (it refused a setting or a stage failed,
+    printed why, then stopped at :data:`STOP_COMMAND`), a RuntimeError with what it printed
+    last, to raise instead; None for any other error."""
+    if STOP_COMMAND not in str(error):
+        return None
+    said = _SAID.findall(log.read_text()) if log.is_file() else []
+    return RuntimeError(said[-1] if said else f"{error} (see {log})")
 
 
 def pass_on_warnings(log: Path, skip: Sequence[type[Warning]] = ()) -> None:

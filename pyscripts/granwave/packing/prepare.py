@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from granwave.core.alerts import OscillationWarning
 from granwave.core.plugin import input_path
-from granwave.core.runtime import new_lammps, pass_on_warnings
+from granwave.core.runtime import new_lammps, pass_on_warnings, stopped_input
 
 if TYPE_CHECKING:
     from granwave.packing.scene import PackingScene
@@ -188,23 +188,25 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path, comm: Any) -> Prep
         self_comm = MPI.COMM_SELF
     start = time.perf_counter()
     lmp = new_lammps(args, self_comm)
-    failure = ""
+    failure: Exception | None = None
     try:
         lmp.file(input_path("packing_prepare.in"))
     except Exception as exc:  # noqa: BLE001  (LAMMPS errors are plain Exceptions)
-        failure = str(exc).strip()
+        failure = exc
     finally:
         lmp.close()
     wall = time.perf_counter() - start
-    text = log.read_text()
     # too few steps per contact period means nothing in a minimisation, whose step is FIRE's
     pass_on_warnings(log, (OscillationWarning,))
-    found = _REPORT.search(text)
-    if failure or not path.is_file() or found is None:
-        said = [ln for ln in text.splitlines() if ln.startswith("granwave packing_prepare.in")]
+    found = _REPORT.search(log.read_text())
+    if failure is not None or not path.is_file() or found is None:
         path.unlink(missing_ok=True)
-        raise RuntimeError(said[-1] if said else f"the preparation failed: {failure} "
-                           f"(see {log})")
+        if failure is not None:
+            refused = stopped_input(log, failure)
+            if refused is None:
+                raise failure
+            raise refused from failure
+        raise RuntimeError(f"the preparation wrote no packing or no report (see {log})")
     return Preparation(path, int(found[1]), float(found[2]), float(found[3]), float(found[4]),
                        smallest_alpha_y(scene), wall)
 
