@@ -150,12 +150,16 @@ def test_packing_sensors_are_the_net_force(lammps_factory: Callable[..., Any],
                          t_end=20e-6, sample_every=EVERY)
     # the loaded bead (the middle of row 0: atom 7, the IDs run up the columns) and one inside
     load_id = 7
-    assert run_packing(scene, tmp_path / "run", sensors=(load_id, 12)) is not None
+    result = run_packing(scene, tmp_path / "run", sensors=(load_id, 12))
+    assert result is not None
     (load0,) = list(read_atoms(tmp_path / "run" / "lammps" / "load0.dump"))
     assert load0.column("id")[load0.column("v_isloaded") == 1].tolist() == [load_id]
     header, rows = read_sensors(tmp_path / "run" / "sensors.csv")
     assert header == ["time_s", f"fx_{load_id}", f"fy_{load_id}", "fx_12", "fy_12"]
     assert len(rows) == scene.steps // EVERY + 1
+    # the result carries what the file holds (the figure is drawn from it), bit for bit
+    assert result.sensors is not None and result.sensors[0] == header[1:]
+    assert result.sensors[1].tobytes() == rows[:, 1:].tobytes()
 
     again = tmp_path / "again"
     again.mkdir()
@@ -183,6 +187,17 @@ def test_packing_sensors_are_the_net_force(lammps_factory: Callable[..., Any],
         total = frames[s][:, 1:].sum(axis=0)
         assert abs(total[0]) < 1e-12 * P
         assert abs(total[1] - pulse) < 1e-12 * P, (s, total[1], pulse)
+
+
+def test_packing_cli_draws_the_sensors(tmp_path: Path) -> None:
+    """``granwave packing --sensors``: sensors.csv and its figure, drawn from the run's result
+    (the readings the file holds)."""
+    out = tmp_path / "o"
+    assert main(["packing", "--lattice", "hex", "--across", "5", "--rows", "5", "--load",
+                 "bead", "--t-end", "4e-6", "--sensors", "7,12", "--out", str(out)]) == 0
+    header, rows = read_sensors(out / "sensors.csv")
+    assert header == ["time_s", "fx_7", "fy_7", "fx_12", "fy_12"] and len(rows) > 2
+    assert (out / "sensors.png").stat().st_size > 10_000
 
 
 def test_packing_sensor_ids_are_checked(tmp_path: Path,

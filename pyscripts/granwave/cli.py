@@ -616,12 +616,10 @@ def _packing(args: argparse.Namespace) -> int:
 
     dump = args.out / "lammps" / "atoms.dump" if scene.atoms_every > 0 else None
     figures = write_figures(result, args.out, dump)
-    if args.sensors:
-        from granwave.core.sensors import read_sensors  # noqa: PLC0415
+    if result.sensors is not None:
         from granwave.figures.traces import sensor_traces  # noqa: PLC0415
 
-        figures.append(sensor_traces(*read_sensors(args.out / "sensors.csv"),
-                                     args.out / "sensors.png"))
+        figures.append(sensor_traces(result.times, *result.sensors, args.out / "sensors.png"))
     print(f"  wrote the figures: {', '.join(f.name for f in figures)}")
     return 0
 

@@ -52,13 +52,3 @@ def write_sensors(path: str | Path, times: NDArray[np.float64], columns: Sequenc
         for t, row in zip(times, values, strict=True):
             w.writerow([repr(float(t)), *(repr(float(v)) for v in row)])
     return path
-
-
-def read_sensors(path: str | Path) -> tuple[NDArray[np.float64], list[str],
-                                            NDArray[np.float64]]:
-    """Read a file :func:`write_sensors` wrote: the times, the columns after ``time_s`` and the
-    values, shape (samples, columns)."""
-    with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
-    table = np.array(rows[1:], dtype=np.float64).reshape(len(rows) - 1, len(rows[0]))
-    return table[:, 0], rows[0][1:], table[:, 1:]

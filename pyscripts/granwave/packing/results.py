@@ -88,6 +88,9 @@ class PackingResult:
         What LAMMPS loaded, and row 0.
     wall : WallRecord, optional
         What the wall measured (a scene with a wall).
+    sensors : (list of str, ndarray), optional
+        A run with sensor beads: the columns of ``sensors.csv`` after ``time_s`` and their
+        values at every sample of ``times`` (N), as the file holds them.
     """
 
     scene: PackingScene
@@ -101,6 +104,7 @@ class PackingResult:
     wall_time: float
     loaded: Loaded
     wall: WallRecord | None = None
+    sensors: tuple[list[str], FloatArray] | None = None
 
     def carried_force(self) -> NDArray[np.bool_]:
         """Contacts whose force was ever above zero."""

@@ -129,7 +129,8 @@ def run_packing(
         if len(values) != len(result.times):
             raise RuntimeError(f"{len(values)} sensor samples for {len(result.times)} "
                                f"per-contact samples in {work}")
-        write_sensors(out / "sensors.csv", result.times, sensor_columns(sensors), values)
+        result.sensors = (sensor_columns(sensors), values)
+        write_sensors(out / "sensors.csv", result.times, *result.sensors)
     return result
 
 
