@@ -408,7 +408,9 @@ def _parser() -> argparse.ArgumentParser:
                                    "(every constant beside the paper's value) and "
                                    "OUT/figures/*.png (Figs. 2, 7, 11-16). The full version "
                                    "runs 10 chains of 800 beads for 16 ms and one elastic "
-                                   "chain (about 15 minutes on two cores); --quick runs 5 "
+                                   "chain (on two cores about 8 minutes at 5 ns, 3 minutes "
+                                   "with --target-error 1e-3, 1.2 with --adaptive); --quick "
+                                   "runs 5 "
                                    "small chains in seconds. Runs already stored are reused.")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--quick", action="store_true", help="small version (for tests)")
