@@ -13,7 +13,7 @@ import re
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -155,10 +155,7 @@ def run_input(
         try:
             lmp.file(str(input_file))
         except Exception as exc:  # noqa: BLE001  (LAMMPS errors are plain Exceptions)
-            refused = stopped_input(log, exc)
-            if refused is None:
-                raise
-            raise refused from exc
+            raise_input_error(log, exc)
         pieces = _Pieces(lmp, work, variables, every, resumed, rank)
         if t_end is not None:
             _run_until(lmp, t_end, steps, progress, chunks, pieces)
@@ -269,14 +266,14 @@ STOP_COMMAND = "stop_with_error"
 _SAID = re.compile(r"^granwave [\w.]+\.in: .*$", re.MULTILINE)
 
 
-def stopped_input(log: Path, error: Exception) -> RuntimeError | None:
-    """Where a LAMMPS error is a granwave input's stop (it refused a setting or a stage failed,
-    printed why, then stopped at :data:`STOP_COMMAND`), a RuntimeError with what it printed
-    last, to raise instead; None for any other error."""
+def raise_input_error(log: Path, error: Exception) -> NoReturn:
+    """Raise a LAMMPS error of a granwave input (``log`` its log): where the input stopped (it
+    refused a setting or a stage failed, printed why, then stopped at :data:`STOP_COMMAND`) a
+    RuntimeError with what it printed last, any other error as LAMMPS raised it."""
     if STOP_COMMAND not in str(error):
-        return None
+        raise error
     said = _SAID.findall(log.read_text()) if log.is_file() else []
-    return RuntimeError(said[-1] if said else f"{error} (see {log})")
+    raise RuntimeError(said[-1] if said else f"{error} (see {log})") from error
 
 
 def pass_on_warnings(log: Path, skip: Sequence[type[Warning]] = ()) -> None:

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from granwave.core.alerts import OscillationWarning
 from granwave.core.plugin import input_path
-from granwave.core.runtime import new_lammps, pass_on_warnings, stopped_input
+from granwave.core.runtime import new_lammps, pass_on_warnings, raise_input_error
 
 if TYPE_CHECKING:
     from granwave.packing.scene import PackingScene
@@ -202,10 +202,7 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path, comm: Any) -> Prep
     if failure is not None or not path.is_file() or found is None:
         path.unlink(missing_ok=True)
         if failure is not None:
-            refused = stopped_input(log, failure)
-            if refused is None:
-                raise failure
-            raise refused from failure
+            raise_input_error(log, failure)
         raise RuntimeError(f"the preparation wrote no packing or no report (see {log})")
     return Preparation(path, int(found[1]), float(found[2]), float(found[3]), float(found[4]),
                        smallest_alpha_y(scene), wall)
