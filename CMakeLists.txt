@@ -51,7 +51,8 @@ set(GRANWAVE_HEADERS
   pair_style/granwave_warnings.h
   pair_style/fix_dt_gran_ep.h
   pair_style/fix_wall_gran_ep.h
-  pair_style/fix_samples_gran_ep.h)
+  pair_style/fix_samples_gran_ep.h
+  pair_style/simulation_time.h)
 
 # build id: SHA-256 of (path and SHA-256 of each source, in the order above) and the LAMMPS
 # version, so that identical sources built on the same wheel give identical ids (gw_build_id()

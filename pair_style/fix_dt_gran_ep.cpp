@@ -4,6 +4,8 @@
 
 #include "fix_dt_gran_ep.h"
 
+#include "simulation_time.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
@@ -165,7 +167,7 @@ void FixDtGranEP::init()
 void FixDtGranEP::setup(int /*vflag*/)
 {
   if (update->ntimestep % every == 0 && update->ntimestep != checked_step) adapt();
-  if (t_stop > 0.0 && update->atime + (update->ntimestep - update->atimestep) * update->dt >= t_stop)
+  if (t_stop > 0.0 && GranWave::simulation_time(update) >= t_stop)
     timer->force_timeout();
 }
 
@@ -177,7 +179,7 @@ void FixDtGranEP::setup(int /*vflag*/)
 void FixDtGranEP::end_of_step()
 {
   if (update->ntimestep % every == 0) adapt();
-  if (t_stop > 0.0 && update->atime + (update->ntimestep - update->atimestep) * update->dt >= t_stop)
+  if (t_stop > 0.0 && GranWave::simulation_time(update) >= t_stop)
     timer->force_timeout();
 }
 
@@ -210,7 +212,7 @@ void FixDtGranEP::adapt()
     tc_last = std::sqrt(2.0) / omega;
     dt = std::min(fraction * tc_last, grow * dt_old);
   }
-  const double t = update->atime + (update->ntimestep - update->atimestep) * dt_old;
+  const double t = GranWave::simulation_time(update, dt_old);
   if (pulse_t > 0.0 && t < pulse_t) dt = std::min(dt, pulse_fraction * pulse_t);
   if (dtmax > 0.0) dt = std::min(dt, dtmax);
   if (dtmin > 0.0) dt = std::max(dt, dtmin);

@@ -6,6 +6,7 @@
 
 #include "granwave_warnings.h"
 #include "halfsine_pulse.h"
+#include "simulation_time.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -93,7 +94,7 @@ void FixHalfSine::setup(int vflag)
 void FixHalfSine::post_force(int /*vflag*/)
 {
   const double dt = update->dt;
-  const double t = update->atime + (update->ntimestep - update->atimestep) * dt;
+  const double t = GranWave::simulation_time(update, dt);
   if (update->setupflag && t > 0.0 && force_step == update->ntimestep && dt != dt_window) {
     // a new run at the step where dt changed: the rest of the window begun with the old dt
     force_now = rest_of_window(t);
@@ -135,7 +136,7 @@ double FixHalfSine::rest_of_window(double t) const
 void FixHalfSine::reset_dt()
 {
   if (force_step != update->ntimestep || update->dt == dt_window) return;
-  const double t = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  const double t = GranWave::simulation_time(update);
   const double force_new = rest_of_window(t);
   const double change = force_new - force_now;
   force_now = force_new;

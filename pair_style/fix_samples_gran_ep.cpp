@@ -5,6 +5,7 @@
 #include "fix_samples_gran_ep.h"
 
 #include "pair_gran_ep.h"
+#include "simulation_time.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -151,7 +152,7 @@ void FixSamplesGranEP::sample()
     }
   }
   values[0] = static_cast<double>(update->ntimestep);
-  values[1] = update->atime + static_cast<double>(update->ntimestep - update->atimestep) * update->dt;
+  values[1] = GranWave::simulation_time(update);
   values[2] = static_cast<double>(values.size() / row - 1);
   if (fwrite(values.data(), sizeof(double), values.size(), fp) != values.size())
     error->one(FLERR, "Fix samples/gran_ep cannot write {}: {}", path, strerror(errno));
