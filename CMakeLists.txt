@@ -40,7 +40,8 @@ set(GRANWAVE_PLUGIN_SOURCES
 set(GRANWAVE_LAW_SOURCES
   pair_style/law_capi.cpp
   pair_style/dump_rounding.cpp
-  pair_style/dump_parsing.cpp)
+  pair_style/dump_parsing.cpp
+  pair_style/deposition.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h
   pair_style/contact_record.h
@@ -85,5 +86,6 @@ target_compile_options(granwave_law PRIVATE -Wall -Wextra)
 if(SKBUILD)
   install(TARGETS granwaveplugin granwave_law LIBRARY DESTINATION granwave/lib)
   # the LAMMPS inputs travel with the package so that the package runs the very same scripts
-  install(FILES inputs/chain.in inputs/two_bead.in inputs/packing.in inputs/packing_prepare.in DESTINATION granwave/inputs)
+  install(FILES inputs/chain.in inputs/two_bead.in inputs/packing.in inputs/packing_prepare.in
+          inputs/packing_deposited.in DESTINATION granwave/inputs)
 endif()

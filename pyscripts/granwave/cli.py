@@ -474,6 +474,11 @@ def _add_packing_parser(sub: Any) -> None:
                    help="random: radii uniform in R (1 +- S), S in [0, 1)")
     p.add_argument("--seed", metavar="K", type=_positive_int, default=1,
                    help="random: preparation seed")
+    p.add_argument("--preparation", choices=("compress", "deposit"), default="compress",
+                   help="random: compress (inserted, compressed until jammed, released; "
+                        "about N^1.5, a minute at 6400 grains) or deposit (dropped one by "
+                        "one onto a floor, each resting on two others; O(N), seconds at 1e5 "
+                        "grains); default compress")
     p.add_argument("--packing", metavar="FILE", type=Path, default=None,
                    help="reuse a stored packing (a packing.data) instead of building one; "
                         "its lattice and counts come from FILE (--lattice, --across and "
@@ -580,7 +585,8 @@ def _packing(args: argparse.Namespace) -> int:
         scene = PackingScene(
             lattice=args.lattice, across=args.across, rows=args.rows,
             periodic_across=args.periodic_across, polydispersity=args.polydispersity,
-            seed=args.seed, packing=None if args.packing is None else str(args.packing),
+            seed=args.seed, preparation=args.preparation,
+            packing=None if args.packing is None else str(args.packing),
             load=args.load, P=args.P, T=args.T, v=args.v, direction=args.direction,
             model=args.model, pag_form=args.pag_form, dt=args.dt,
             target_error=args.target_error, t_end=args.t_end, sample_every=args.sample_every,

@@ -70,6 +70,11 @@ def library() -> ctypes.CDLL:
     lib.gw_parse_rows.argtypes = [ctypes.c_char_p, ctypes.c_long, ctypes.c_long,
                                   ctypes.c_void_p]
     lib.gw_parse_rows.restype = ctypes.c_long
+    # spheres deposited one by one (granwave.packing.deposit)
+    lib.gw_deposit.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long, ctypes.c_double,
+                               ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_char_p,
+                               ctypes.c_long]
+    lib.gw_deposit.restype = ctypes.c_long
     return lib
 
 

@@ -26,6 +26,7 @@ from granwave.core.plugin import input_path
 from granwave.core.runtime import new_lammps, pass_on_warnings, raise_input_error
 
 if TYPE_CHECKING:
+    from granwave.packing.deposit import Deposition
     from granwave.packing.scene import PackingScene
 
 # insertion: area fraction of the exclusion discs (radius rmax, centres >= 2 rmax apart) in the
@@ -130,8 +131,9 @@ _REPORT = re.compile(
 
 
 def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None,
-            comm: Any = None) -> Preparation | None:
-    """Prepare the scene's random packing and write it to ``path`` (a LAMMPS data file).
+            comm: Any = None) -> Preparation | Deposition | None:
+    """Prepare the scene's random packing and write it to ``path`` (a LAMMPS data file):
+    compressed, or deposited (:mod:`granwave.packing.deposit`) as ``scene.preparation`` says.
 
     Parameters
     ----------
@@ -147,7 +149,7 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
 
     Returns
     -------
-    Preparation or None
+    Preparation, Deposition or None
         The report on rank 0, None on the other ranks.
 
     Raises
@@ -160,7 +162,7 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
     path = Path(path)
     log = path.with_suffix(".log") if log is None else Path(log)
     rank = 0 if comm is None else comm.Get_rank()
-    report: Preparation | None = None
+    report: Preparation | Deposition | None = None
     error = ""
     if rank == 0:
         try:
@@ -174,18 +176,23 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
     return report
 
 
-def _prepare_here(scene: PackingScene, path: Path, log: Path, comm: Any) -> Preparation:
+def _prepare_here(scene: PackingScene, path: Path, log: Path,
+                  comm: Any) -> Preparation | Deposition:
     """Run the preparation in this process (one rank)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.unlink(missing_ok=True)
-    args = ["-log", str(log), "-screen", "none", "-nocite"]
-    for key, value in variables(scene, path).items():
-        args += ["-var", key, value]
     self_comm = None
     if comm is not None:
         from mpi4py import MPI  # noqa: PLC0415  (only under mpiexec)
 
         self_comm = MPI.COMM_SELF
+    if scene.preparation == "deposit":
+        from granwave.packing.deposit import deposit_here  # noqa: PLC0415  (imports this)
+
+        return deposit_here(scene, path, log, self_comm)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.unlink(missing_ok=True)
+    args = ["-log", str(log), "-screen", "none", "-nocite"]
+    for key, value in variables(scene, path).items():
+        args += ["-var", key, value]
     start = time.perf_counter()
     lmp = new_lammps(args, self_comm)
     failure: Exception | None = None

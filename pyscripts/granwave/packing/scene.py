@@ -19,6 +19,9 @@ from granwave.core.wall import Wall, wall_variables
 from granwave.packing.stored import check_packing_file, load_variables, read_packing
 
 LATTICES = ("hex", "square", "random")
+# how a random packing is made: compressed to jamming (granwave.packing.prepare) or deposited
+# under gravity (granwave.packing.deposit)
+PREPARATIONS = ("compress", "deposit")
 LOADS = ("row", "bead", "striker")
 # a striker's own radius and material, left out of a scene's plain data when not given (what it
 # stored before they existed)
@@ -49,6 +52,12 @@ class PackingScene(SceneData):
         ``random`` only: radii uniform in ``radius (1 +- polydispersity)``, in [0, 1).
     seed : int
         ``random`` only: the seed of the preparation (same seed, same packing), >= 1.
+    preparation : {"compress", "deposit"}
+        ``random`` only: how the packing is made. ``compress``: inserted at random, compressed
+        quasi-statically until jammed, then released (:mod:`granwave.packing.prepare`; cost
+        about N^1.5, a minute at 6400 grains). ``deposit``: dropped one by one onto a floor,
+        each rolling until it rests on two others (:mod:`granwave.packing.deposit`; O(N), a
+        few seconds at 1e5 grains). Both store a packing at rest, touching without stress.
     packing : str, optional
         A stored packing (a LAMMPS data file, e.g. the ``packing.data`` of an earlier run) to
         reuse instead of building one. ``lattice``, ``across`` and ``rows`` then come from it
@@ -115,6 +124,7 @@ class PackingScene(SceneData):
     periodic_across: bool = False
     polydispersity: float = 0.0
     seed: int = 1
+    preparation: str = "compress"
     packing: str | None = None
     load: str = "bead"
     P: float | None = None
@@ -160,6 +170,14 @@ class PackingScene(SceneData):
                              f"the {self.lattice} lattice has equal beads")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 1:
             raise ValueError(f"seed must be an integer >= 1, got {self.seed!r}")
+        if self.preparation not in PREPARATIONS:
+            raise ValueError(f"unknown preparation {self.preparation!r}: expected one of "
+                             f"{PREPARATIONS}")
+        if self.preparation != "compress" and (self.lattice != "random" or self.packing):
+            raise ValueError(f"preparation {self.preparation!r} makes a random packing: it "
+                             f"needs lattice 'random' and no stored packing, got lattice "
+                             f"{self.lattice!r}" + (f" and packing {self.packing!r}"
+                                                     if self.packing else ""))
         if self.lattice == "random":
             self._check_random()
         if self.load not in LOADS:
@@ -466,6 +484,8 @@ class PackingScene(SceneData):
             del data["materials"]
         else:
             data["materials"] = [{"id": i, "material": asdict(m)} for i, m in self.materials]
+        if self.preparation == "compress":     # as before the choice existed (stored keys)
+            del data["preparation"]
         return data
 
     @classmethod
