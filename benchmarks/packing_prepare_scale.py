@@ -1,0 +1,161 @@
+"""Preparing disordered packings: wall time against N, with the packing's statistics.
+
+Each case prepares (``granwave.packing.prepare``) a square-ish random packing (across = rows =
+sqrt(N), polydispersity 0.2, free sides, the paper's brass) on one rank, compressed or
+deposited (``--preparations``), and reports:
+
+- the wall time of the preparation and the FIRE iterations of its minimisations (from the
+  LAMMPS log);
+- the packing fraction of the stored packing's bulk: sum(pi r^2) of the centres in the band
+  4 rmax above the lowest and below the highest centre, over the band's area (the same measure
+  for both preparations: a deposit has no jammed height); for a compressed packing also the
+  fraction when jammed, sum(pi r^2) / (width x jammed height) (its walls acted on the centres);
+- the mean coordination of the stored packing: pairs closer than GAP_REL R count as contacts;
+  z all = 2 contacts / grains; z = 2 contacts / grains left once the rattlers (fewer than 3
+  contacts) are removed until none is left (0 if none is left);
+- the largest overlap over alpha_y (of the smallest pair) when stored (and when jammed);
+- the kinetic energy at rest: the stored packing left alone (inputs/packing.in, no load, open
+  boundaries) for ``--rest`` seconds, its largest kinetic energy per grain against its stored
+  elastic energy per grain.
+
+Usage::
+
+    python benchmarks/packing_prepare_scale.py --grains 1600 6400 100000 --seeds 1 \
+        --preparations deposit compress --out /tmp/p.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from granwave.core.logs import parse_thermo
+from granwave.core.plugin import input_path
+from granwave.core.runtime import run_input
+from granwave.packing import PackingScene
+from granwave.packing.prepare import Preparation, prepare, smallest_alpha_y
+from granwave.packing.stored import read_packing
+
+# contact: a gap below 1e-4 R (the stored overlaps are < 0.01 alpha_y ~ 2e-6 R; the tests'
+# criterion of a bead in contact, tests/test_packing_random.py)
+GAP_REL = 1e-4
+POLY = 0.2
+
+
+def scene_for(grains: int, seed: int, preparation: str) -> PackingScene:
+    side = max(2, round(math.sqrt(grains)))
+    return PackingScene(lattice="random", across=side, rows=side, polydispersity=POLY,
+                        seed=seed, preparation=preparation, load="bead")
+
+
+def coordination(path: Path, radius: float) -> tuple[float, float, float]:
+    """Mean coordination of every grain, that of the non-rattlers, and the rattlers' fraction
+    of a stored packing."""
+    from scipy.spatial import cKDTree  # noqa: PLC0415
+
+    p = read_packing(path)
+    tree = cKDTree(np.column_stack([p.x, p.y]))
+    pairs = tree.query_pairs(2.0 * p.rmax + GAP_REL * radius, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    gap = np.hypot(p.x[i] - p.x[j], p.y[i] - p.y[j]) - p.radius[i] - p.radius[j]
+    pairs = pairs[gap < GAP_REL * radius]
+    z_all = 2.0 * len(pairs) / p.grains
+    alive = np.ones(p.grains, dtype=bool)
+    while True:
+        keep = alive[pairs[:, 0]] & alive[pairs[:, 1]]
+        z = np.bincount(pairs[keep].ravel(), minlength=p.grains)
+        drop = alive & (z < 3)
+        if not drop.any():
+            break
+        alive &= ~drop
+    kept = int(keep.sum())
+    return z_all, 2.0 * kept / max(1, int(alive.sum())), 1.0 - alive.sum() / p.grains
+
+
+def bulk_fraction(path: Path, width: float) -> float:
+    """Area fraction of the centres more than 4 rmax inside the lowest and highest centre."""
+    p = read_packing(path)
+    low, high = p.y.min() + 4.0 * p.rmax, p.y.max() - 4.0 * p.rmax
+    band = (p.y >= low) & (p.y < high)
+    return float(np.sum(np.pi * p.radius[band] ** 2) / (width * (high - low)))
+
+
+def rest_energy(path: Path, scene: PackingScene, t_rest: float, work: Path) -> tuple[float, float]:
+    """Largest kinetic energy per grain in a free run of t_rest, and the stored elastic energy
+    per grain (J)."""
+    s = PackingScene(packing=str(path), polydispersity=scene.polydispersity, load="bead",
+                     t_end=t_rest)
+    work.mkdir(parents=True, exist_ok=True)
+    variables = {**s.variables(str(work)), "load": "none", "dump_every": "0"}
+    run_input(input_path("packing.in"), variables, s.steps, work / "log.lammps")
+    thermo = parse_thermo((work / "log.lammps").read_text())
+    return max(thermo["c_ke"]) / s.grains, thermo["PotEng"][0] / s.grains
+
+
+def fire_iterations(log: Path) -> int:
+    return sum(int(m) for m in re.findall(r"Iterations, force evaluations = (\d+)",
+                                          log.read_text()))
+
+
+HEADER = ["| grains | seed | preparation | time (s) | FIRE iterations | phi bulk | phi jammed | "
+          "z all | z | rattlers | overlap jammed / alpha_y | overlap stored / alpha_y | "
+          "KE at rest (J/grain) | elastic energy (J/grain) |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+
+def case(grains: int, seed: int, preparation: str, t_rest: float, work: Path) -> str:
+    scene = scene_for(grains, seed, preparation)
+    out = work / f"n{grains}s{seed}{preparation}"
+    out.mkdir(parents=True, exist_ok=True)
+    data = out / "p.data"
+    start = time.perf_counter()
+    r = prepare(scene, data)
+    wall = time.perf_counter() - start
+    assert r is not None
+    width = scene.across * 2.0 * scene.radius
+    alpha_y = smallest_alpha_y(scene)
+    phi_jammed = jam = ""
+    if isinstance(r, Preparation):
+        p = read_packing(data)
+        phi_jammed = f"{np.sum(np.pi * p.radius**2) / (width * r.height_jammed):.4f}"
+        jam = f"{r.overlap_jammed / alpha_y:.3f}"
+    z_all, z, rattlers = coordination(data, scene.radius)
+    ke, pe = (rest_energy(data, scene, t_rest, out / "rest") if t_rest > 0
+              else (math.nan, math.nan))
+    return (f"| {scene.grains} | {seed} | {preparation} | {wall:.1f} | "
+            f"{fire_iterations(data.with_suffix('.log'))} | {bulk_fraction(data, width):.4f} | "
+            f"{phi_jammed} | {z_all:.3f} | {z:.3f} | {rattlers:.3f} | {jam} | "
+            f"{r.overlap_rest / alpha_y:.2e} | {ke:.2e} | {pe:.2e} |")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--grains", type=int, nargs="+", default=[1600, 6400, 25600, 100000])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1])
+    ap.add_argument("--preparations", nargs="+", choices=("deposit", "compress"),
+                    default=["deposit"])
+    ap.add_argument("--rest", type=float, default=20e-6, help="free run after (s); 0: none")
+    ap.add_argument("--out", type=Path, default=None)
+    args = ap.parse_args()
+    lines = list(HEADER)
+    print("\n".join(lines), flush=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in args.grains:
+            for seed in args.seeds:
+                for preparation in args.preparations:
+                    lines.append(case(n, seed, preparation, args.rest, Path(tmp)))
+                    print(lines[-1], flush=True)
+    if args.out:
+        args.out.write_text("\n".join(lines) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
