@@ -173,7 +173,8 @@ class Deposit {
           const double h = dx(p.x, x_[m]);
           if (std::fabs(h) >= d) continue;
           const double land = y_[m] + std::sqrt(d * d - h * h);
-          if (land > best && land <= p.y) {
+          // touching it already counts (rounding may put land an ulp above p.y)
+          if (land > best && land <= p.y + TOUCH_TOL * d) {
             best = land;
             on = m;
           }
@@ -302,7 +303,8 @@ class Deposit {
 
 /* ----------------------------------------------------------------------
    n disks of radius[i], dropped in order at x = drop[i] into a box of the
-   width (walls at 0 and width, or periodic) onto a floor at y = 0: their
+   width (walls at 0 and width, or periodic, then wider than 8 radii: a
+   rolling disk sees one image of each other) onto a floor at y = 0: their
    centres into x and y; returns n, or the index of the disk that failed
    (why then says what happened)
 ------------------------------------------------------------------------- */

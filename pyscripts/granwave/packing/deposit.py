@@ -44,7 +44,7 @@ class Deposition:
     path : Path
         The data file written.
     height : float
-        Height of the deposit's centres (m).
+        Height of the box that holds the deposit, the largest y + r (m).
     overlap_rest : float
         Largest overlap of the stored packing (m).
     alpha_y : float
@@ -72,7 +72,8 @@ def deposit(radius: NDArray[np.float64], drop: NDArray[np.float64], width: float
     drop : array
         The x each is dropped at: in [r, width - r] between walls, in [0, width) periodic.
     width : float
-        Distance between the side walls at x = 0 and x = width, or the period (m).
+        Distance between the side walls at x = 0 and x = width (> 4 rmax), or the period
+        (> 8 rmax) (m).
     periodic : bool
         Periodic along x instead of walls.
 
@@ -95,9 +96,12 @@ def deposit(radius: NDArray[np.float64], drop: NDArray[np.float64], width: float
                          f"and {drop.shape}")
     if not np.all(np.isfinite(radius)) or radius.min() <= 0.0:
         raise ValueError(f"every radius must be finite and > 0, got min {radius.min()}")
-    if not width > 4.0 * radius.max():
-        raise ValueError(f"width {width} must exceed four of the largest radii "
-                         f"({4.0 * radius.max()})")
+    # a disk rolling on another reaches spheres up to 4 rmax from its centre: periodic, only
+    # one image of each must lie within that
+    reach = (8.0 if periodic else 4.0) * radius.max()
+    if not width > reach:
+        raise ValueError(f"width {width} must exceed {'eight' if periodic else 'four'} of the "
+                         f"largest radii ({reach}){' when periodic' if periodic else ''}")
     low, high = (np.zeros_like(radius), np.full_like(radius, width)) if periodic else (
         radius, width - radius)
     outside = ~((drop >= low) & ((drop < high) if periodic else (drop <= high)))

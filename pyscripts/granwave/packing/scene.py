@@ -180,6 +180,13 @@ class PackingScene(SceneData):
                                                      if self.packing else ""))
         if self.lattice == "random":
             self._check_random()
+        if (self.preparation == "deposit" and self.periodic_across
+                and not self.across > 4.0 * (1.0 + self.polydispersity)):
+            raise ValueError(
+                f"a periodic deposit is across = {self.across} mean diameters wide, which must "
+                f"exceed four of the largest diameters, 4 (1 + polydispersity) = "
+                f"{4.0 * (1.0 + self.polydispersity):g}: a rolling sphere must meet one image "
+                f"of each other")
         if self.load not in LOADS:
             raise ValueError(f"unknown load {self.load!r}: expected one of {LOADS}")
         if self.load == "striker":
