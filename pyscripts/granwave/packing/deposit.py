@@ -26,8 +26,13 @@ import numpy as np
 from granwave.core.law import library
 from granwave.core.plugin import input_path
 from granwave.core.runtime import new_lammps, raise_input_error
-from granwave.packing.prepare import box_width, radii_range, smallest_alpha_y
-from granwave.packing.prepare import variables as compressed
+from granwave.packing.random_packing import (
+    as_variables,
+    box_width,
+    radii_range,
+    relaxation_variables,
+    smallest_alpha_y,
+)
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -49,7 +54,7 @@ class Deposition:
         Largest overlap of the stored packing (m).
     alpha_y : float
         alpha_y of the smallest pair (m); the stored overlaps are below
-        :data:`granwave.packing.prepare.REST` times it.
+        :data:`granwave.packing.random_packing.REST` times it.
     wall_time : float
         Wall time of the deposition and storing (s).
     """
@@ -149,14 +154,12 @@ def write_deposit(path: Path, radius: NDArray[np.float64], x: NDArray[np.float64
 
 
 def variables(scene: PackingScene, deposit_file: Path, out: Path) -> dict[str, str]:
-    """The ``-var`` settings of ``inputs/packing_deposited.in``."""
-    shared = compressed(scene, out)    # the same law, step and tolerance as a compression
+    """The ``-var`` settings of ``inputs/packing_deposited.in`` (the minimisation as for a
+    compressed packing's release)."""
     _, rmax = radii_range(scene)
-    values = {"deposit": str(deposit_file), "rmax": repr(rmax),
-              "periodic": str(int(scene.periodic_across)), "out": str(out)}
-    for key in ("rho", "E", "nu", "dt", "overlap_rest", "ftol", "min_steps"):
-        values[key] = shared[key]
-    return values
+    return as_variables({"deposit": str(deposit_file), "rmax": rmax,
+                         "periodic": int(scene.periodic_across), "out": str(out),
+                         **relaxation_variables(scene)})
 
 
 # the printed line (the log also echoes the command, with its variables unexpanded)

@@ -24,9 +24,21 @@ from typing import TYPE_CHECKING, Any
 from granwave.core.alerts import OscillationWarning
 from granwave.core.plugin import input_path
 from granwave.core.runtime import new_lammps, pass_on_warnings, raise_input_error
+from granwave.packing.deposit import Deposition, deposit_here
+from granwave.packing.random_packing import (  # noqa: F401  (REST, ...: where they were)
+    DT_OVERLAP,
+    FTOL_OVERLAP,
+    MIN_STEPS,
+    REST,
+    as_variables,
+    box_width,
+    hertz_stiffness,
+    radii_range,
+    relaxation_variables,
+    smallest_alpha_y,
+)
 
 if TYPE_CHECKING:
-    from granwave.packing.deposit import Deposition
     from granwave.packing.scene import PackingScene
 
 # insertion: area fraction of the exclusion discs (radius rmax, centres >= 2 rmax apart) in the
@@ -38,14 +50,7 @@ FIRST_STRAIN = 0.01
 # overlaps, in units of alpha_y of the smallest pair (the smallest alpha_y of the packing):
 JAMMED = 0.02       # compression stops once the largest overlap at rest reaches this ...
 OVERLAP_MAX = 0.5   # ... and stays below this (else the step is undone and halved): below yield
-REST = 0.01         # after release, every overlap below this
-# minimisation: stop when no force component exceeds the Hertz force at 1e-3 alpha_y
-FTOL_OVERLAP = 1e-3
-MIN_STEPS = 20000
 MAX_SQUEEZES = 400
-# FIRE's first step: 0.1 / omega for the smallest pair at an overlap of 0.05 R* (far beyond what
-# the compression reaches), FIRE grows it tenfold at most
-DT_OVERLAP = 0.05
 
 @dataclass(frozen=True)
 class Preparation:
@@ -78,51 +83,24 @@ class Preparation:
     wall_time: float
 
 
-def radii_range(scene: PackingScene) -> tuple[float, float]:
-    """Smallest and largest radius a random packing of the scene can hold (m)."""
-    return scene.radius * (1.0 - scene.polydispersity), scene.radius * (1.0 + scene.polydispersity)
-
-
-def box_width(scene: PackingScene) -> float:
-    """Width of a random packing: ``across`` mean diameters (m)."""
-    return scene.across * 2.0 * scene.radius
-
-
-def smallest_alpha_y(scene: PackingScene) -> float:
-    """alpha_y of two of the smallest beads (the material's yield, whatever the impact model)."""
-    rmin, _ = radii_range(scene)
-    return scene.material.law("pag", scene.pag_form).alpha_y(rmin / 2.0)
-
-
 def variables(scene: PackingScene, out: str | Path) -> dict[str, str]:
     """The ``-var`` settings of ``inputs/packing_prepare.in`` for the scene's random packing."""
-    m = scene.material
-    rmin, rmax = radii_range(scene)
+    _, rmax = radii_range(scene)
     n = scene.across * scene.rows
     width = box_width(scene)
     height = n * math.pi * rmax**2 / (INSERT_FRACTION * width) + 2.0 * rmax
-    rstar, mstar = rmin / 2.0, float(m.bead_mass(rmin)) / 2.0
     alpha_y = smallest_alpha_y(scene)
-
-    def stiffness(alpha: float) -> float:      # dF/dalpha of Hertz, smallest pair
-        return 2.0 * m.estar * math.sqrt(rstar * alpha)
-
-    def force(alpha: float) -> float:
-        return 4.0 / 3.0 * m.estar * math.sqrt(rstar) * alpha**1.5
-
     values: dict[str, Any] = {
         "n": n, "R": scene.radius, "poly": scene.polydispersity,
         "seed": scene.seed, "periodic": int(scene.periodic_across),
-        "width": width, "height": height, "rho": m.rho, "E": m.E, "nu": m.nu,
-        "dt": 0.1 / math.sqrt(stiffness(DT_OVERLAP * rstar) / mstar),
+        "width": width, "height": height, **relaxation_variables(scene),
         # walls as stiff as a contact at OVERLAP_MAX alpha_y (force 2 k_wall d)
-        "k_wall": stiffness(OVERLAP_MAX * alpha_y) / 2.0,
+        "k_wall": hertz_stiffness(scene, OVERLAP_MAX * alpha_y) / 2.0,
         "strain": FIRST_STRAIN, "max_squeezes": MAX_SQUEEZES,
         "overlap_jammed": JAMMED * alpha_y, "overlap_max": OVERLAP_MAX * alpha_y,
-        "overlap_rest": REST * alpha_y, "ftol": force(FTOL_OVERLAP * alpha_y),
-        "min_steps": MIN_STEPS, "thermo_every": 1000, "out": str(out),
+        "thermo_every": 1000, "out": str(out),
     }
-    return {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+    return as_variables(values)
 
 
 _REPORT = re.compile(
@@ -185,8 +163,6 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path,
 
         self_comm = MPI.COMM_SELF
     if scene.preparation == "deposit":
-        from granwave.packing.deposit import deposit_here  # noqa: PLC0415  (imports this)
-
         return deposit_here(scene, path, log, self_comm)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.unlink(missing_ok=True)
