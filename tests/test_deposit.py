@@ -41,9 +41,11 @@ REL = 1e-12
 TOUCH = 1e-9
 OVERLAP = 1e-9
 
-# the end-to-end scene (as tests/test_packing_random.py's, deposited; a 20 us bead pulse)
+# the end-to-end scene (as tests/test_packing_random.py's, deposited), hit for 20 us by a 2 kN
+# bead pulse: the loaded floor bead may push into one contact only (the 20 kN pulse then
+# overlaps it beyond gran/ep's warn_overlap, 0.2 R*)
 SCENE = PackingScene(lattice="random", across=8, rows=12, polydispersity=0.2, seed=5,
-                     preparation="deposit", load="bead", t_end=20e-6, sample_every=200)
+                     preparation="deposit", load="bead", P=2e3, t_end=20e-6, sample_every=200)
 # every file a random run writes into its directory (run_packing's docstring)
 RUN_FILES = ("packing.data", "atoms.csv", "contacts.csv", "summary.json", "preparation.json",
              "lammps/prepared.data")
@@ -463,17 +465,17 @@ def test_run_on_the_deposit(run: tuple[Path, PackingResult], prepared: Depositio
     thermo = result.thermo
     assert thermo["Step"][0] == 0 and thermo["c_ke"][0] == 0.0
     # stored elastic energy at step 0: measured 3e-33 J (overlaps of 1e-17 m); 1e-12 of the
-    # pulse's work (3.7 J) would take overlaps of about 1e-7 R in every contact
+    # pulse's work (0.038 J) would take overlaps of about 1e-7 R in every contact
     assert thermo["PotEng"][0] < 1e-12 * summary["work"]
-    assert summary["work"] > 1.0
+    assert summary["work"] > 0.01      # the 2 kN pulse did work (measured 0.038 J)
 
 
 def _cli(out: Path, mpi: int = 0) -> subprocess.CompletedProcess[str]:
     s = SCENE
     cmd = [str(BIN / "granwave"), "packing", "--lattice", "random", "--across", str(s.across),
            "--rows", str(s.rows), "--polydispersity", str(s.polydispersity), "--seed",
-           str(s.seed), "--preparation", "deposit", "--load", "bead", "--t-end", str(s.t_end),
-           "--sample-every", str(s.sample_every), "--out", str(out)]
+           str(s.seed), "--preparation", "deposit", "--load", "bead", "--P", str(s.P),
+           "--t-end", str(s.t_end), "--sample-every", str(s.sample_every), "--out", str(out)]
     if mpi:
         mpiexec = shutil.which("mpiexec", path=str(BIN)) or "mpiexec"
         cmd = [mpiexec, "-n", str(mpi), *cmd]
