@@ -18,10 +18,15 @@ deposited (``--preparations``), and reports:
   boundaries) for ``--rest`` seconds, its largest kinetic energy per grain against its stored
   elastic energy per grain.
 
+``--figure PATH`` draws the packings of the first size and seed, one panel per preparation,
+each sphere coloured by its contacts (docs/figures/random_packings.png).
+
 Usage::
 
     python benchmarks/packing_prepare_scale.py --grains 1600 6400 100000 --seeds 1 \
         --preparations deposit compress --out /tmp/p.md
+    python benchmarks/packing_prepare_scale.py --grains 400 --preparations compress deposit \
+        --rest 0 --figure docs/figures/random_packings.png
 """
 
 from __future__ import annotations
@@ -54,9 +59,8 @@ def scene_for(grains: int, seed: int, preparation: str) -> PackingScene:
                         seed=seed, preparation=preparation, load="bead")
 
 
-def coordination(path: Path, radius: float) -> tuple[float, float, float]:
-    """Mean coordination of every grain, that of the non-rattlers, and the rattlers' fraction
-    of a stored packing."""
+def contacts(path: Path, radius: float) -> tuple[np.ndarray, int]:
+    """The pairs of a stored packing closer than GAP_REL R, and its grains."""
     from scipy.spatial import cKDTree  # noqa: PLC0415
 
     p = read_packing(path)
@@ -64,18 +68,58 @@ def coordination(path: Path, radius: float) -> tuple[float, float, float]:
     pairs = tree.query_pairs(2.0 * p.rmax + GAP_REL * radius, output_type="ndarray")
     i, j = pairs[:, 0], pairs[:, 1]
     gap = np.hypot(p.x[i] - p.x[j], p.y[i] - p.y[j]) - p.radius[i] - p.radius[j]
-    pairs = pairs[gap < GAP_REL * radius]
-    z_all = 2.0 * len(pairs) / p.grains
-    alive = np.ones(p.grains, dtype=bool)
+    return pairs[gap < GAP_REL * radius], p.grains
+
+
+def coordination(path: Path, radius: float) -> tuple[float, float, float]:
+    """Mean coordination of every grain, that of the non-rattlers, and the rattlers' fraction
+    of a stored packing."""
+    pairs, grains = contacts(path, radius)
+    z_all = 2.0 * len(pairs) / grains
+    alive = np.ones(grains, dtype=bool)
     while True:
         keep = alive[pairs[:, 0]] & alive[pairs[:, 1]]
-        z = np.bincount(pairs[keep].ravel(), minlength=p.grains)
+        z = np.bincount(pairs[keep].ravel(), minlength=grains)
         drop = alive & (z < 3)
         if not drop.any():
             break
         alive &= ~drop
     kept = int(keep.sum())
-    return z_all, 2.0 * kept / max(1, int(alive.sum())), 1.0 - alive.sum() / p.grains
+    return z_all, 2.0 * kept / max(1, int(alive.sum())), 1.0 - alive.sum() / grains
+
+
+def draw_packings(packings: list[tuple[str, Path]], radius: float, path: Path) -> None:
+    """One panel per stored packing: its spheres, coloured by their contacts."""
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+    from matplotlib.collections import PatchCollection  # noqa: PLC0415
+    from matplotlib.patches import Circle  # noqa: PLC0415
+
+    fig, axes = plt.subplots(1, len(packings), figsize=(4.6 * len(packings), 4.4),
+                             squeeze=False)
+    for ax, (name, data) in zip(axes[0], packings, strict=True):
+        p = read_packing(data)
+        pairs, grains = contacts(data, radius)
+        z = np.bincount(pairs.ravel(), minlength=grains)
+        d = 2.0 * radius
+        discs = PatchCollection([Circle((x / d, y / d), r / d)
+                                 for x, y, r in zip(p.x, p.y, p.radius, strict=True)],
+                                cmap="viridis", edgecolor="k", linewidth=0.3)
+        discs.set_array(np.minimum(z, 6))
+        discs.set_clim(0, 6)
+        ax.add_collection(discs)
+        for i, j in pairs:
+            ax.plot(p.x[[i, j]] / d, p.y[[i, j]] / d, color="w", linewidth=0.6)
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_xlabel("x / d")
+        ax.set_ylabel("y / d")
+        ax.set_title(f"{name}: {grains} grains, z all {2.0 * len(pairs) / grains:.2f}")
+    fig.colorbar(discs, ax=axes[0].tolist(), label="contacts (gap < 1e-4 R)", shrink=0.8)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
 
 
 def bulk_fraction(path: Path, width: float) -> float:
@@ -109,7 +153,8 @@ HEADER = ["| grains | seed | preparation | time (s) | FIRE iterations | phi bulk
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
 
-def case(grains: int, seed: int, preparation: str, t_rest: float, work: Path) -> str:
+def case(grains: int, seed: int, preparation: str, t_rest: float,
+         work: Path) -> tuple[str, Path]:
     scene = scene_for(grains, seed, preparation)
     out = work / f"n{grains}s{seed}{preparation}"
     out.mkdir(parents=True, exist_ok=True)
@@ -131,7 +176,7 @@ def case(grains: int, seed: int, preparation: str, t_rest: float, work: Path) ->
     return (f"| {scene.grains} | {seed} | {preparation} | {wall:.1f} | "
             f"{fire_iterations(data.with_suffix('.log'))} | {bulk_fraction(data, width):.4f} | "
             f"{phi_jammed} | {z_all:.3f} | {z:.3f} | {rattlers:.3f} | {jam} | "
-            f"{r.overlap_rest / alpha_y:.2e} | {ke:.2e} | {pe:.2e} |")
+            f"{r.overlap_rest / alpha_y:.2e} | {ke:.2e} | {pe:.2e} |"), data
 
 
 def main() -> int:
@@ -143,15 +188,23 @@ def main() -> int:
                     default=["deposit"])
     ap.add_argument("--rest", type=float, default=20e-6, help="free run after (s); 0: none")
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--figure", type=Path, default=None,
+                    help="draw the packings of the first size and seed to this PNG")
     args = ap.parse_args()
     lines = list(HEADER)
     print("\n".join(lines), flush=True)
+    drawn: list[tuple[str, Path]] = []
     with tempfile.TemporaryDirectory() as tmp:
         for n in args.grains:
             for seed in args.seeds:
                 for preparation in args.preparations:
-                    lines.append(case(n, seed, preparation, args.rest, Path(tmp)))
-                    print(lines[-1], flush=True)
+                    line, data = case(n, seed, preparation, args.rest, Path(tmp))
+                    lines.append(line)
+                    print(line, flush=True)
+                    if n == args.grains[0] and seed == args.seeds[0]:
+                        drawn.append((preparation, data))
+        if args.figure:
+            draw_packings(drawn, scene_for(args.grains[0], 1, "compress").radius, args.figure)
     if args.out:
         args.out.write_text("\n".join(lines) + "\n")
     return 0
