@@ -44,7 +44,8 @@ from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
 from granwave.packing import PackingScene
-from granwave.packing.prepare import Preparation, prepare, smallest_alpha_y
+from granwave.packing.prepare import Preparation, prepare
+from granwave.packing.random_packing import smallest_alpha_y
 from granwave.packing.stored import read_packing
 
 # contact: a gap below 1e-4 R (the stored overlaps are < 0.01 alpha_y ~ 2e-6 R; the tests'

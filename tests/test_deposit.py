@@ -27,7 +27,8 @@ from scipy.spatial import cKDTree
 
 from granwave.packing import PackingScene, run_packing
 from granwave.packing.deposit import Deposition, deposit, draw
-from granwave.packing.prepare import REST, box_width, prepare, smallest_alpha_y
+from granwave.packing.prepare import prepare
+from granwave.packing.random_packing import REST, box_width, smallest_alpha_y
 from granwave.packing.results import PackingResult
 from granwave.packing.stored import read_packing
 from tests.conftest import BIN

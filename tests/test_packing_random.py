@@ -26,7 +26,8 @@ from granwave.core.plugin import input_path
 from granwave.core.runtime import new_lammps, run_input
 from granwave.packing import PackingScene, run_packing
 from granwave.packing.analysis import contact_map
-from granwave.packing.prepare import REST, prepare
+from granwave.packing.prepare import prepare
+from granwave.packing.random_packing import REST
 from granwave.packing.stored import contact_overlaps, read_packing
 from tests.chain_helpers import read_contacts
 

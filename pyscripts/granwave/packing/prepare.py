@@ -25,11 +25,7 @@ from granwave.core.alerts import OscillationWarning
 from granwave.core.plugin import input_path
 from granwave.core.runtime import new_lammps, pass_on_warnings, raise_input_error
 from granwave.packing.deposit import Deposition, deposit_here
-from granwave.packing.random_packing import (  # noqa: F401  (REST, ...: where they were)
-    DT_OVERLAP,
-    FTOL_OVERLAP,
-    MIN_STEPS,
-    REST,
+from granwave.packing.random_packing import (
     as_variables,
     box_width,
     hertz_stiffness,
