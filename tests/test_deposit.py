@@ -26,7 +26,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from granwave.packing import PackingScene, run_packing
-from granwave.packing.deposit import Deposition, deposit, draw
+from granwave.packing.deposit import GAP_REL, Deposition, deposit, draw
 from granwave.packing.prepare import prepare
 from granwave.packing.random_packing import REST, box_width, smallest_alpha_y
 from granwave.packing.results import PackingResult
@@ -410,12 +410,13 @@ def _by_height(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def test_prepare_stores_the_deposit(prepared: Deposition) -> None:
-    """The stored packing is deposit()'s, bead for bead: IDs are renumbered by position, so
-    compare sorted by (y, x). 1e-12 relative: the centres travel as %.17g text (exact both
-    ways) and the minimisation finds no force to move them (measured: equal to the bit);
-    radii pass as diameters (a last-bit rounding, measured 3e-18 m)."""
+    """The stored packing is deposit()'s of radii (1 + GAP_REL) times the drawn ones (so that
+    neighbours are GAP_REL apart), bead for bead, with the drawn radii: IDs are renumbered by
+    position, so compare sorted by (y, x). 1e-12 relative: the centres travel as %.17g text
+    (exact both ways) and the minimisation finds no force to move them (measured: equal to the
+    bit); radii pass as diameters (a last-bit rounding, measured 3e-18 m)."""
     radius, drop = draw(SCENE)
-    x, y = deposit(radius, drop, box_width(SCENE), SCENE.periodic_across)
+    x, y = deposit(radius * (1.0 + GAP_REL), drop, box_width(SCENE), SCENE.periodic_across)
     stored = read_packing(prepared.path)
     assert stored.grains == radius.size == SCENE.grains
     a, b = _by_height(x, y), _by_height(stored.x, stored.y)
@@ -427,15 +428,25 @@ def test_prepare_stores_the_deposit(prepared: Deposition) -> None:
 
 
 def test_prepare_reports_a_packing_at_rest(prepared: Deposition) -> None:
-    """The report: every overlap below REST alpha_y of the smallest pair (the input's check,
-    and again on the stored file: a deposit touches to rounding, measured 1e-17 m, so a
-    factor 1e8 below the bound); the height spans the deposit."""
+    """The report: no two spheres overlap (the deposit leaves neighbours GAP_REL (r_i + r_j)
+    apart, 1e-12 m, which the %.17g centres keep to 1e-16 relative), checked by the input
+    and again on the stored file, where every neighbour lies within 2 GAP_REL of touching;
+    the height spans the deposit."""
     alpha_y = smallest_alpha_y(SCENE)
     assert prepared.alpha_y == alpha_y
-    assert 0.0 <= prepared.overlap_rest < REST * alpha_y
+    assert prepared.overlap_rest == 0.0
     stored = read_packing(prepared.path)
     _, overlaps = stored.overlaps()
-    assert overlaps.size == 0 or overlaps.max() < REST * alpha_y
+    assert overlaps.size == 0
+    centres = np.column_stack([stored.x, stored.y])
+    pairs = cKDTree(centres).query_pairs(2.0 * stored.radius.max() * (1.0 + 1e-6),
+                                         output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    d = stored.radius[i] + stored.radius[j]
+    gap = np.hypot(*(centres[i] - centres[j]).T) - d
+    touching = gap < 1e-6 * d
+    assert touching.sum() >= stored.grains      # most spheres rest on two (measured z ~ 3.6)
+    assert np.all(gap[touching] > 0.0) and np.all(gap[touching] < 2.0 * GAP_REL * d[touching])
     # the docstring says "height of the deposit's centres"; the input prints ly, the top of
     # the highest disk: either is between these
     assert stored.y.max() <= prepared.height <= float(np.max(stored.y + stored.radius)) * (1 + REL)

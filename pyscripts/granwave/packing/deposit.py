@@ -3,10 +3,10 @@
 Each sphere, in turn, is dropped at a random x above the packing, falls along -y and rolls
 without friction on the spheres it meets until two of them, the floor (y = 0) or a side wall
 hold it against gravity (sequential deposition, the rule of Visscher and Bolsterli, 1972;
-``gw_deposit`` in pair_style/deposition.cpp). Every sphere then touches its supports exactly
-(to rounding) and overlaps none: a packing at rest without any stress, stored by
-``inputs/packing_deposited.in`` as ``inputs/packing_prepare.in`` stores a compressed one
-(docs/packing.md, "Deposited packings").
+``gw_deposit`` in pair_style/deposition.cpp). Every sphere then just touches its supports,
+``GAP_REL`` of their radii's sum apart, and overlaps none: a packing at rest without any
+stress, stored by ``inputs/packing_deposited.in`` as ``inputs/packing_prepare.in`` stores a
+compressed one (docs/packing.md, "Deposited packings").
 
 It runs on one rank (rank 0 of a communicator), so a seed gives the same packing whatever the
 number of ranks of the impact run.
@@ -33,11 +33,17 @@ from granwave.packing.random_packing import (
     relaxation_variables,
     smallest_alpha_y,
 )
+from granwave.packing.stored import STRIKER_GAP_REL
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
 
     from granwave.packing.scene import PackingScene
+
+# spheres are deposited as if their radii were (1 + GAP_REL) times larger, so that neighbours
+# end up (1 + GAP_REL) (r_i + r_j) apart: just touching, as packing.in's lattices (gap_rel)
+# and a striker (STRIKER_GAP_REL), which rounding never presses together
+GAP_REL = STRIKER_GAP_REL
 
 
 @dataclass(frozen=True)
@@ -127,14 +133,16 @@ def deposit(radius: NDArray[np.float64], drop: NDArray[np.float64], width: float
 
 def draw(scene: PackingScene) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The scene's radii, uniform in R (1 +- polydispersity), and drop points, uniform in
-    the box across, drawn from its seed (numpy's PCG64)."""
+    the box across (for the radii :func:`deposit` is given, ``(1 + GAP_REL)`` times these),
+    drawn from its seed (numpy's PCG64)."""
     rng = np.random.default_rng(scene.seed)
     n = scene.across * scene.rows
     rmin, rmax = radii_range(scene)
     radius = rmin + (rmax - rmin) * rng.random(n)
     width = box_width(scene)
     u = rng.random(n)
-    drop = u * width if scene.periodic_across else radius + u * (width - 2.0 * radius)
+    reach = radius * (1.0 + GAP_REL)
+    drop = u * width if scene.periodic_across else reach + u * (width - 2.0 * reach)
     return radius, drop
 
 
@@ -174,7 +182,7 @@ def deposit_here(scene: PackingScene, path: Path, log: Path, self_comm: Any) -> 
     path.unlink(missing_ok=True)
     start = time.perf_counter()
     radius, drop = draw(scene)
-    x, y = deposit(radius, drop, box_width(scene), scene.periodic_across)
+    x, y = deposit(radius * (1.0 + GAP_REL), drop, box_width(scene), scene.periodic_across)
     raw = path.with_name(path.stem + ".deposit.data")
     write_deposit(raw, radius, x, y, box_width(scene), scene.material.rho)
     args = ["-log", str(log), "-screen", "none", "-nocite"]
