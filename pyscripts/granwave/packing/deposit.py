@@ -24,13 +24,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from granwave.core.law import library
-from granwave.core.plugin import input_path
-from granwave.core.runtime import new_lammps, raise_input_error
 from granwave.packing.random_packing import (
     as_variables,
     box_width,
     radii_range,
     relaxation_variables,
+    run_preparation,
     smallest_alpha_y,
 )
 from granwave.packing.stored import STRIKER_GAP_REL
@@ -178,31 +177,16 @@ _REPORT = re.compile(rf"granwave packing_deposited\.in: deposited at height {_NU
 
 def deposit_here(scene: PackingScene, path: Path, log: Path, self_comm: Any) -> Deposition:
     """Deposit the scene's packing and store it at ``path`` in this process (one rank)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.unlink(missing_ok=True)
     start = time.perf_counter()
     radius, drop = draw(scene)
     x, y = deposit(radius * (1.0 + GAP_REL), drop, box_width(scene), scene.periodic_across)
     raw = path.with_name(path.stem + ".deposit.data")
+    path.parent.mkdir(parents=True, exist_ok=True)
     write_deposit(raw, radius, x, y, box_width(scene), scene.material.rho)
-    args = ["-log", str(log), "-screen", "none", "-nocite"]
-    for key, value in variables(scene, raw, path).items():
-        args += ["-var", key, value]
-    lmp = new_lammps(args, self_comm)
-    failure: Exception | None = None
     try:
-        lmp.file(input_path("packing_deposited.in"))
-    except Exception as exc:  # noqa: BLE001  (LAMMPS errors are plain Exceptions)
-        failure = exc
+        found, _ = run_preparation("packing_deposited.in", variables(scene, raw, path), path,
+                                   log, self_comm, _REPORT)
     finally:
-        lmp.close()
-    raw.unlink(missing_ok=True)
-    wall = time.perf_counter() - start
-    found = _REPORT.search(log.read_text())
-    if failure is not None or not path.is_file() or found is None:
-        path.unlink(missing_ok=True)
-        if failure is not None:
-            raise_input_error(log, failure)
-        raise RuntimeError(f"the deposition wrote no packing or no report (see {log})")
-    return Deposition(path, float(found[1]), float(found[2]), smallest_alpha_y(scene), wall)
-
+        raw.unlink(missing_ok=True)
+    return Deposition(path, float(found[1]), float(found[2]), smallest_alpha_y(scene),
+                      time.perf_counter() - start)

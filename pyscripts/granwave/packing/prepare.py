@@ -16,14 +16,10 @@ from __future__ import annotations
 
 import math
 import re
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from granwave.core.alerts import OscillationWarning
-from granwave.core.plugin import input_path
-from granwave.core.runtime import new_lammps, pass_on_warnings, raise_input_error
 from granwave.packing.deposit import Deposition, deposit_here
 from granwave.packing.random_packing import (
     as_variables,
@@ -31,6 +27,7 @@ from granwave.packing.random_packing import (
     hertz_stiffness,
     radii_range,
     relaxation_variables,
+    run_preparation,
     smallest_alpha_y,
 )
 
@@ -160,29 +157,8 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path,
         self_comm = MPI.COMM_SELF
     if scene.preparation == "deposit":
         return deposit_here(scene, path, log, self_comm)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.unlink(missing_ok=True)
-    args = ["-log", str(log), "-screen", "none", "-nocite"]
-    for key, value in variables(scene, path).items():
-        args += ["-var", key, value]
-    start = time.perf_counter()
-    lmp = new_lammps(args, self_comm)
-    failure: Exception | None = None
-    try:
-        lmp.file(input_path("packing_prepare.in"))
-    except Exception as exc:  # noqa: BLE001  (LAMMPS errors are plain Exceptions)
-        failure = exc
-    finally:
-        lmp.close()
-    wall = time.perf_counter() - start
-    # too few steps per contact period means nothing in a minimisation, whose step is FIRE's
-    pass_on_warnings(log, (OscillationWarning,))
-    found = _REPORT.search(log.read_text())
-    if failure is not None or not path.is_file() or found is None:
-        path.unlink(missing_ok=True)
-        if failure is not None:
-            raise_input_error(log, failure)
-        raise RuntimeError(f"the preparation wrote no packing or no report (see {log})")
+    found, wall = run_preparation("packing_prepare.in", variables(scene, path), path, log,
+                                  self_comm, _REPORT)
     return Preparation(path, int(found[1]), float(found[2]), float(found[3]), float(found[4]),
                        smallest_alpha_y(scene), wall)
 

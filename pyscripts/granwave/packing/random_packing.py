@@ -1,11 +1,19 @@
 """What every random packing shares, compressed (:mod:`granwave.packing.prepare`) or
 deposited (:mod:`granwave.packing.deposit`): its radii and box width, the unit of its overlaps
-(alpha_y of the smallest pair), and the minimisation that relaxes it before it is stored."""
+(alpha_y of the smallest pair), the minimisation that relaxes it before it is stored, and the
+run of the LAMMPS input that stores it."""
 
 from __future__ import annotations
 
 import math
+import re
+import time
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from granwave.core.alerts import OscillationWarning
+from granwave.core.plugin import input_path
+from granwave.core.runtime import new_lammps, pass_on_warnings, raise_input_error
 
 if TYPE_CHECKING:
     from granwave.packing.scene import PackingScene
@@ -58,3 +66,43 @@ def relaxation_variables(scene: PackingScene) -> dict[str, Any]:
 def as_variables(values: dict[str, Any]) -> dict[str, str]:
     """``-var`` strings: floats exactly (repr), the rest as str."""
     return {k: repr(v) if isinstance(v, float) else str(v) for k, v in values.items()}
+
+
+def run_preparation(name: str, variables: dict[str, str], path: Path, log: Path,
+                    self_comm: Any, report: re.Pattern[str]) -> tuple[re.Match[str], float]:
+    """Run the preparation input ``name`` in this process, which writes the packing ``path``.
+
+    Returns
+    -------
+    match, float
+        The input's report line matched by ``report``, and the input's wall time (s).
+
+    Raises
+    ------
+    RuntimeError
+        With the input's printed reason if it stopped, or if it wrote no packing or report.
+    """
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.unlink(missing_ok=True)
+    args = ["-log", str(log), "-screen", "none", "-nocite"]
+    for key, value in variables.items():
+        args += ["-var", key, value]
+    start = time.perf_counter()
+    lmp = new_lammps(args, self_comm)
+    failure: Exception | None = None
+    try:
+        lmp.file(input_path(name))
+    except Exception as exc:  # noqa: BLE001  (LAMMPS errors are plain Exceptions)
+        failure = exc
+    finally:
+        lmp.close()
+    wall = time.perf_counter() - start
+    # too few steps per contact period means nothing in a minimisation, whose step is FIRE's
+    pass_on_warnings(log, (OscillationWarning,))
+    found = report.search(log.read_text())
+    if failure is not None or not path.is_file() or found is None:
+        path.unlink(missing_ok=True)
+        if failure is not None:
+            raise_input_error(log, failure)
+        raise RuntimeError(f"{name} wrote no packing or no report (see {log})")
+    return found, wall
