@@ -567,3 +567,18 @@ def test_narrow_periodic_boxes_are_refused() -> None:
         i, j, dx, dy = _pairs(radius, x, y, box_width(scene), True)
         d = radius[i] + radius[j]
         assert np.all(np.hypot(dx, dy) - d >= -OVERLAP * d), seed
+
+
+def test_narrow_boxes_between_walls_are_refused() -> None:
+    """Between walls a sphere must fit beside the largest one (width > 4 rmax, deposit()'s
+    bound): the scene refuses a narrower box up front, before any preparation; the fuzzing
+    that found it (1440 scenes: polydispersity 0-0.9, across 3-20, walls and periodic) then
+    deposited every accepted scene."""
+    with pytest.raises(ValueError, match=r"a deposit is across = 3 .* two of the largest "
+                                         r"diameters, 2 \(1 \+ polydispersity\) = 3\.8"):
+        PackingScene(lattice="random", across=3, rows=5, polydispersity=0.9,
+                     preparation="deposit")
+    scene = PackingScene(lattice="random", across=4, rows=5, polydispersity=0.9, seed=3,
+                         preparation="deposit")
+    radius, drop = draw(scene)
+    deposit(radius * (1.0 + GAP_REL), drop, box_width(scene), False)

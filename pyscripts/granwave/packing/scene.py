@@ -180,13 +180,15 @@ class PackingScene(SceneData):
                                                      if self.packing else ""))
         if self.lattice == "random":
             self._check_random()
-        if (self.preparation == "deposit" and self.periodic_across
-                and not self.across > 4.0 * (1.0 + self.polydispersity)):
+        # a rolling sphere reaches two largest diameters from its support's centre: between
+        # walls it must fit beside one, periodic it must meet one image of each other sphere
+        reach = (4.0 if self.periodic_across else 2.0) * (1.0 + self.polydispersity)
+        if self.preparation == "deposit" and not self.across > reach:
             raise ValueError(
-                f"a periodic deposit is across = {self.across} mean diameters wide, which must "
-                f"exceed four of the largest diameters, 4 (1 + polydispersity) = "
-                f"{4.0 * (1.0 + self.polydispersity):g}: a rolling sphere must meet one image "
-                f"of each other")
+                f"a {'periodic ' if self.periodic_across else ''}deposit is across = "
+                f"{self.across} mean diameters wide, which must exceed "
+                f"{'four' if self.periodic_across else 'two'} of the largest diameters, "
+                f"{reach / (1.0 + self.polydispersity):g} (1 + polydispersity) = {reach:g}")
         if self.load not in LOADS:
             raise ValueError(f"unknown load {self.load!r}: expected one of {LOADS}")
         if self.load == "striker":
