@@ -43,7 +43,7 @@ bool holds(Vec a, Vec b)
 class Deposit {
  public:
   Deposit(const double *radius, long n, double width, bool periodic) :
-      r_(radius), n_(n), width_(width), periodic_(periodic), x_(n), y_(n)
+      r_(radius), width_(width), periodic_(periodic), x_(n), y_(n)
   {
     rmax_ = 0.0;
     for (long i = 0; i < n; ++i) rmax_ = std::fmax(rmax_, radius[i]);
@@ -95,7 +95,6 @@ class Deposit {
 
  private:
   const double *r_;
-  long n_;
   double width_;
   bool periodic_;
   double rmax_ = 0.0, cell_ = 0.0;
