@@ -110,10 +110,12 @@ class Deposit {
     return d;
   }
 
+  long wrap(long c) const { return ((c % ncx_) + ncx_) % ncx_; }
+
   long column(double x) const
   {
     long c = static_cast<long>(std::floor(x / cell_));
-    if (periodic_) return ((c % ncx_) + ncx_) % ncx_;
+    if (periodic_) return wrap(c);
     return std::min(std::max(c, 0L), ncx_ - 1);
   }
 
@@ -124,13 +126,26 @@ class Deposit {
     const long c = column(x);
     for (long k = -reach; k <= reach; ++k) {
       long cc = c + k;
-      if (periodic_) cc = ((cc % ncx_) + ncx_) % ncx_;
+      if (periodic_) cc = wrap(cc);
       else if (cc < 0 || cc >= ncx_) continue;
       bool seen = false;
       for (long o : out) seen = seen || (o == cc);
       if (!seen) out.push_back(cc);
     }
     return out;
+  }
+
+  // visit(m) for every placed disk m in the cells within `reach` columns and rows of (x, y)
+  template <class Visit> void near(double x, double y, long reach, Visit &&visit) const
+  {
+    const long row0 = static_cast<long>(y / cell_);
+    for (long c : columns(x, reach)) {
+      const auto &rows = cells_[c];
+      for (long row = std::max(0L, row0 - reach); row <= row0 + reach; ++row) {
+        if (row >= static_cast<long>(rows.size())) break;
+        for (long m : rows[row]) visit(m);
+      }
+    }
   }
 
   // unit normal of disk on's contact at p (from on's centre to p)
@@ -215,30 +230,23 @@ class Deposit {
       hit_wall = wall;
     };
     // other disks: where the circle of radius d about `on` meets that of r + r_m about m
-    const long row0 = static_cast<long>(yo / cell_);
-    for (long c : columns(xo, 2)) {
-      const auto &rows = cells_[c];
-      for (long row = std::max(0L, row0 - 2); row <= row0 + 2; ++row) {
-        if (row >= static_cast<long>(rows.size())) break;
-        for (long m : rows[row]) {
-          if (m == on) continue;
-          const double dm = r + r_[m];
-          const double ux = dx(x_[m], xo), uy = y_[m] - yo;
-          const double sep = std::hypot(ux, uy);
-          if (sep >= d + dm || sep <= std::fabs(d - dm)) continue;
-          const double base = std::atan2(uy, ux);
-          const double half = std::acos((d * d + sep * sep - dm * dm) / (2.0 * d * sep));
-          const Vec away{dx(p.x, x_[m]), p.y - y_[m]};
-          const bool touching = std::hypot(away.x, away.y) < dm * (1.0 + TOUCH_TOL);
-          if (touching && start.x * away.x + start.y * away.y < 0.0) {
-            at_once(m, 0);
-            continue;
-          }
-          consider(base + half, m, 0, touching);
-          consider(base - half, m, 0, touching);
-        }
+    near(xo, yo, 2, [&](long m) {
+      if (m == on) return;
+      const double dm = r + r_[m];
+      const double ux = dx(x_[m], xo), uy = y_[m] - yo;
+      const double sep = std::hypot(ux, uy);
+      if (sep >= d + dm || sep <= std::fabs(d - dm)) return;
+      const double base = std::atan2(uy, ux);
+      const double half = std::acos((d * d + sep * sep - dm * dm) / (2.0 * d * sep));
+      const Vec away{dx(p.x, x_[m]), p.y - y_[m]};
+      const bool touching = std::hypot(away.x, away.y) < dm * (1.0 + TOUCH_TOL);
+      if (touching && start.x * away.x + start.y * away.y < 0.0) {
+        at_once(m, 0);
+        return;
       }
-    }
+      consider(base + half, m, 0, touching);
+      consider(base - half, m, 0, touching);
+    });
     // the floor (a small disk on it under a larger one) and the side walls
     if (yo < r) {
       const double s = (r - yo) / d;
@@ -262,30 +270,27 @@ class Deposit {
     const double theta = theta0 + dir * first;
     p = Vec{xo + d * std::cos(theta), yo + d * std::sin(theta)};
     if (periodic_) p.x -= width_ * std::floor(p.x / width_);
-    if (hit_wall != 0) return true;
-    if (hit == -2) return false;    // reached the equator
-    return true;
+    return hit_wall != 0 || hit != -2;    // else it reached the equator
   }
 
   // keep disk i at p, unless it overlaps a placed disk (then why says so)
   bool settle(long i, Vec p, char *why, long why_len)
   {
     const double r = r_[i];
-    for (long c : columns(p.x, 1)) {
-      const auto &rows = cells_[c];
-      const long row0 = static_cast<long>(p.y / cell_);
-      for (long row = std::max(0L, row0 - 1); row <= row0 + 1; ++row) {
-        if (row >= static_cast<long>(rows.size())) break;
-        for (long m : rows[row]) {
-          const double d = r + r_[m];
-          const double gap = std::hypot(dx(p.x, x_[m]), p.y - y_[m]) - d;
-          if (gap < -OVERLAP_TOL * d) {
-            std::snprintf(why, why_len, "disk %ld came to rest overlapping disk %ld by %.3g of "
-                          "their radii", i + 1, m + 1, -gap / d);
-            return false;
-          }
-        }
+    long overlapped = -1;
+    double by = 0.0;
+    near(p.x, p.y, 1, [&](long m) {
+      const double d = r + r_[m];
+      const double gap = std::hypot(dx(p.x, x_[m]), p.y - y_[m]) - d;
+      if (overlapped < 0 && gap < -OVERLAP_TOL * d) {
+        overlapped = m;
+        by = -gap / d;
       }
+    });
+    if (overlapped >= 0) {
+      std::snprintf(why, why_len, "disk %ld came to rest overlapping disk %ld by %.3g of "
+                    "their radii", i + 1, overlapped + 1, by);
+      return false;
     }
     x_[i] = p.x;
     y_[i] = p.y;
