@@ -32,6 +32,7 @@ from granwave.packing.random_packing import (
     run_preparation,
     smallest_alpha_y,
 )
+from granwave.packing.scene import deposit_min_width
 from granwave.packing.stored import STRIKER_GAP_REL
 
 if TYPE_CHECKING:
@@ -106,9 +107,7 @@ def deposit(radius: NDArray[np.float64], drop: NDArray[np.float64], width: float
                          f"and {drop.shape}")
     if not np.all(np.isfinite(radius)) or radius.min() <= 0.0:
         raise ValueError(f"every radius must be finite and > 0, got min {radius.min()}")
-    # a disk rolling on another reaches spheres up to 4 rmax from its centre: periodic, only
-    # one image of each must lie within that
-    reach = (8.0 if periodic else 4.0) * radius.max()
+    reach = deposit_min_width(float(radius.max()), periodic)
     if not width > reach:
         raise ValueError(f"width {width} must exceed {'eight' if periodic else 'four'} of the "
                          f"largest radii ({reach}){' when periodic' if periodic else ''}")

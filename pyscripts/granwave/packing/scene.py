@@ -23,6 +23,7 @@ LATTICES = ("hex", "square", "random")
 # under gravity (granwave.packing.deposit)
 PREPARATIONS = ("compress", "deposit")
 LOADS = ("row", "bead", "striker")
+
 # a striker's own radius and material, left out of a scene's plain data when not given (what it
 # stored before they existed)
 STRIKER_FIELDS = ("striker_radius", "striker_material")
@@ -30,6 +31,13 @@ STRIKER_FIELDS = ("striker_radius", "striker_material")
 # the default pulse (the paper's, Sect. 3.2, as for chains)
 DEFAULT_P = 20e3
 DEFAULT_T = 10e-6
+
+
+def deposit_min_width(rmax: float, periodic: bool) -> float:
+    """The width a deposit's box must exceed, for spheres of largest radius ``rmax``: a sphere
+    rolling on another reaches spheres up to 4 rmax from its support's centre, so between walls
+    it must fit beside the largest, and periodic it must meet one image of each other."""
+    return (8.0 if periodic else 4.0) * rmax
 
 
 @dataclass(frozen=True)
@@ -180,9 +188,7 @@ class PackingScene(SceneData):
                                                      if self.packing else ""))
         if self.lattice == "random":
             self._check_random()
-        # a rolling sphere reaches two largest diameters from its support's centre: between
-        # walls it must fit beside one, periodic it must meet one image of each other sphere
-        reach = (4.0 if self.periodic_across else 2.0) * (1.0 + self.polydispersity)
+        reach = deposit_min_width(1.0 + self.polydispersity, self.periodic_across) / 2.0
         if self.preparation == "deposit" and not self.across > reach:
             raise ValueError(
                 f"a {'periodic ' if self.periodic_across else ''}deposit is across = "
