@@ -46,7 +46,7 @@ from granwave.core.runtime import run_input
 from granwave.packing import PackingScene
 from granwave.packing.prepare import Preparation, prepare
 from granwave.packing.random_packing import smallest_alpha_y
-from granwave.packing.stored import read_packing
+from granwave.packing.stored import contact_overlaps, read_packing
 
 # contact: a gap below 1e-4 R (the stored overlaps are < 0.01 alpha_y ~ 2e-6 R; the tests'
 # criterion of a bead in contact, tests/test_packing_random.py)
@@ -62,14 +62,9 @@ def scene_for(grains: int, seed: int, preparation: str) -> PackingScene:
 
 def contacts(path: Path, radius: float) -> tuple[np.ndarray, int]:
     """The pairs of a stored packing closer than GAP_REL R, and its grains."""
-    from scipy.spatial import cKDTree  # noqa: PLC0415
-
     p = read_packing(path)
-    tree = cKDTree(np.column_stack([p.x, p.y]))
-    pairs = tree.query_pairs(2.0 * p.rmax + GAP_REL * radius, output_type="ndarray")
-    i, j = pairs[:, 0], pairs[:, 1]
-    gap = np.hypot(p.x[i] - p.x[j], p.y[i] - p.y[j]) - p.radius[i] - p.radius[j]
-    return pairs[gap < GAP_REL * radius], p.grains
+    pairs, _ = contact_overlaps(p.x, p.y, p.radius, None, gap=GAP_REL * radius)
+    return pairs, p.grains
 
 
 def coordination(path: Path, radius: float) -> tuple[float, float, float]:

@@ -23,7 +23,6 @@ LATTICES = ("hex", "square", "random")
 # under gravity (granwave.packing.deposit)
 PREPARATIONS = ("compress", "deposit")
 LOADS = ("row", "bead", "striker")
-
 # a striker's own radius and material, left out of a scene's plain data when not given (what it
 # stored before they existed)
 STRIKER_FIELDS = ("striker_radius", "striker_material")

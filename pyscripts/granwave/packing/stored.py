@@ -171,9 +171,11 @@ class StoredPacking:
 
 
 def contact_overlaps(x: FloatArray, y: FloatArray, radius: FloatArray,
-                     period_x: float | None) -> tuple[NDArray[np.int64], FloatArray]:
+                     period_x: float | None, gap: float = 0.0,
+                     ) -> tuple[NDArray[np.int64], FloatArray]:
     """Pairs of spheres that overlap (index pairs) and their overlaps (m), with x periodic of
-    length ``period_x`` if given."""
+    length ``period_x`` if given; with ``gap`` > 0 also the pairs closer than ``gap`` to
+    touching (their overlaps then negative, down to -gap)."""
     from scipy.spatial import cKDTree  # noqa: PLC0415  (only here)
 
     pts = np.column_stack([x, y])
@@ -183,14 +185,14 @@ def contact_overlaps(x: FloatArray, y: FloatArray, radius: FloatArray,
         tree = cKDTree(pts - [0.0, pts[:, 1].min()], boxsize=[period_x, span])
     else:
         tree = cKDTree(pts)
-    pairs = tree.query_pairs(2.0 * float(radius.max()), output_type="ndarray")
+    pairs = tree.query_pairs(2.0 * float(radius.max()) + gap, output_type="ndarray")
     i, j = pairs[:, 0], pairs[:, 1]
     dx = x[i] - x[j]
     if period_x is not None:
         dx -= period_x * np.round(dx / period_x)
     d = np.hypot(dx, y[i] - y[j])
     alpha = radius[i] + radius[j] - d
-    keep = alpha > 0.0
+    keep = alpha > -gap
     return pairs[keep], alpha[keep]
 
 
