@@ -410,8 +410,8 @@ def _parser() -> argparse.ArgumentParser:
                                    "runs 10 chains of 800 beads for 16 ms and one elastic "
                                    "chain (on two cores about 8 minutes at 5 ns, 3 minutes "
                                    "with --target-error 1e-3, 1.2 with --adaptive); --quick "
-                                   "runs 5 "
-                                   "small chains in seconds. Runs already stored are reused.")
+                                   "runs 5 small chains in seconds. Runs already stored are "
+                                   "reused.")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--quick", action="store_true", help="small version (for tests)")
     p.add_argument("--target-error", type=_positive_float, default=None,
