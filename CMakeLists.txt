@@ -41,7 +41,8 @@ set(GRANWAVE_LAW_SOURCES
   pair_style/law_capi.cpp
   pair_style/dump_rounding.cpp
   pair_style/dump_parsing.cpp
-  pair_style/deposition.cpp)
+  pair_style/deposition.cpp
+  pair_style/jamming.cpp)
 set(GRANWAVE_HEADERS
   pair_style/contact_law.h
   pair_style/contact_record.h

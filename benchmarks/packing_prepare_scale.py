@@ -1,15 +1,16 @@
 """Preparing disordered packings: wall time against N, with the packing's statistics.
 
 Each case prepares (``granwave.packing.prepare``) a square-ish random packing (across = rows =
-sqrt(N), polydispersity 0.2, free sides, the paper's brass) on one rank, compressed or
-deposited (``--preparations``), and reports:
+sqrt(N), polydispersity 0.2, free sides, the paper's brass) on one rank, compressed,
+deposited or jammed (``--preparations``), and reports:
 
 - the wall time of the preparation and the FIRE iterations of its minimisations (from the
   LAMMPS log);
 - the packing fraction of the stored packing's bulk: sum(pi r^2) of the centres in the band
   4 rmax above the lowest and below the highest centre, over the band's area (the same measure
-  for both preparations: a deposit has no jammed height); for a compressed packing also the
-  fraction when jammed, sum(pi r^2) / (width x jammed height) (its walls acted on the centres);
+  for every preparation: a deposit has no jammed height); for a compressed or jammed packing
+  also the fraction when jammed, sum(pi r^2) / (width x jammed height) (its walls acted on the
+  centres);
 - the mean coordination of the stored packing: pairs closer than GAP_REL R count as contacts;
   z all = 2 contacts / grains; z = 2 contacts / grains left once the rattlers (fewer than 3
   contacts) are removed until none is left (0 if none is left);
@@ -44,9 +45,10 @@ from granwave.core.logs import parse_thermo
 from granwave.core.plugin import input_path
 from granwave.core.runtime import run_input
 from granwave.packing import PackingScene
+from granwave.packing.jam import Jamming
 from granwave.packing.prepare import Preparation, prepare
 from granwave.packing.random_packing import smallest_alpha_y
-from granwave.packing.stored import contact_overlaps, read_packing
+from granwave.packing.stored import contact_overlaps, coordination, read_packing
 
 # contact: a gap below 1e-4 R (the stored overlaps are < 0.01 alpha_y ~ 2e-6 R; the tests'
 # criterion of a bead in contact, tests/test_packing_random.py)
@@ -67,21 +69,11 @@ def contacts(path: Path, radius: float) -> tuple[np.ndarray, int]:
     return pairs, p.grains
 
 
-def coordination(path: Path, radius: float) -> tuple[float, float, float]:
-    """Mean coordination of every grain, that of the non-rattlers, and the rattlers' fraction
-    of a stored packing."""
-    pairs, grains = contacts(path, radius)
-    z_all = 2.0 * len(pairs) / grains
-    alive = np.ones(grains, dtype=bool)
-    while True:
-        keep = alive[pairs[:, 0]] & alive[pairs[:, 1]]
-        z = np.bincount(pairs[keep].ravel(), minlength=grains)
-        drop = alive & (z < 3)
-        if not drop.any():
-            break
-        alive &= ~drop
-    kept = int(keep.sum())
-    return z_all, 2.0 * kept / max(1, int(alive.sum())), 1.0 - alive.sum() / grains
+def coordination_of(path: Path, radius: float) -> tuple[float, float, float]:
+    """z all, z of the non-rattlers and the rattlers' share of a stored packing
+    (:func:`granwave.packing.stored.coordination`, contacts closer than GAP_REL R)."""
+    p = read_packing(path)
+    return coordination(p.x, p.y, p.radius, None, GAP_REL * radius)
 
 
 def draw_packings(packings: list[tuple[str, Path]], radius: float, path: Path) -> None:
@@ -162,15 +154,20 @@ def case(grains: int, seed: int, preparation: str, t_rest: float,
     width = scene.across * 2.0 * scene.radius
     alpha_y = smallest_alpha_y(scene)
     phi_jammed = jam = ""
+    iterations = fire_iterations(data.with_suffix(".log"))
     if isinstance(r, Preparation):
         p = read_packing(data)
         phi_jammed = f"{np.sum(np.pi * p.radius**2) / (width * r.height_jammed):.4f}"
         jam = f"{r.overlap_jammed / alpha_y:.3f}"
-    z_all, z, rattlers = coordination(data, scene.radius)
+    elif isinstance(r, Jamming):    # its own FIRE, then the store's minimisation
+        p = read_packing(data)
+        phi_jammed = f"{np.sum(np.pi * p.radius**2) / (width * r.height):.4f}"
+        iterations += sum(r.iterations)
+    z_all, z, rattlers = coordination_of(data, scene.radius)
     ke, pe = (rest_energy(data, scene, t_rest, out / "rest") if t_rest > 0
               else (math.nan, math.nan))
     return (f"| {scene.grains} | {seed} | {preparation} | {wall:.1f} | "
-            f"{fire_iterations(data.with_suffix('.log'))} | {bulk_fraction(data, width):.4f} | "
+            f"{iterations} | {bulk_fraction(data, width):.4f} | "
             f"{phi_jammed} | {z_all:.3f} | {z:.3f} | {rattlers:.3f} | {jam} | "
             f"{r.overlap_rest / alpha_y:.2e} | {ke:.2e} | {pe:.2e} |"), data
 
@@ -180,7 +177,7 @@ def main() -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--grains", type=int, nargs="+", default=[1600, 6400, 25600, 100000])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1])
-    ap.add_argument("--preparations", nargs="+", choices=("deposit", "compress"),
+    ap.add_argument("--preparations", nargs="+", choices=("deposit", "compress", "jam"),
                     default=["deposit"])
     ap.add_argument("--rest", type=float, default=20e-6, help="free run after (s); 0: none")
     ap.add_argument("--out", type=Path, default=None)

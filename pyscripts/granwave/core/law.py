@@ -75,6 +75,12 @@ def library() -> ctypes.CDLL:
                                ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_char_p,
                                ctypes.c_long]
     lib.gw_deposit.restype = ctypes.c_long
+    # disks jammed under a pressure (granwave.packing.jam)
+    lib.gw_jam.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long,
+                           ctypes.c_double, ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
+                           ctypes.c_long, ctypes.c_double, ctypes.c_long, ctypes.c_void_p,
+                           ctypes.c_char_p, ctypes.c_long]
+    lib.gw_jam.restype = ctypes.c_long
     return lib
 
 

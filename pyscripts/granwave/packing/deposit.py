@@ -159,11 +159,12 @@ def write_deposit(path: Path, radius: NDArray[np.float64], x: NDArray[np.float64
         np.savetxt(f, rows, fmt=["%d", "%d", "%.17g", "%.17g", "%.17g", "%.17g", "%.17g"])
 
 
-def variables(scene: PackingScene, deposit_file: Path, out: Path) -> dict[str, str]:
+def variables(scene: PackingScene, deposit_file: Path, out: Path,
+              made: str = "deposited") -> dict[str, str]:
     """The ``-var`` settings of ``inputs/packing_deposited.in`` (the minimisation as for a
-    compressed packing's release)."""
+    compressed packing's release; ``made`` names how, "deposited" or "jammed")."""
     _, rmax = radii_range(scene)
-    return as_variables({"deposit": str(deposit_file), "rmax": rmax,
+    return as_variables({"deposit": str(deposit_file), "made": made, "rmax": rmax,
                          "periodic": int(scene.periodic_across), "out": str(out),
                          **relaxation_variables(scene)})
 

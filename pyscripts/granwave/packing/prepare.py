@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from granwave.packing.deposit import Deposition, deposit_here
+from granwave.packing.jam import Jamming, jam_here
 from granwave.packing.random_packing import (
     as_variables,
     box_width,
@@ -102,9 +103,10 @@ _REPORT = re.compile(
 
 
 def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None,
-            comm: Any = None) -> Preparation | Deposition | None:
+            comm: Any = None) -> Preparation | Deposition | Jamming | None:
     """Prepare the scene's random packing and write it to ``path`` (a LAMMPS data file):
-    compressed, or deposited (:mod:`granwave.packing.deposit`) as ``scene.preparation`` says.
+    compressed, deposited (:mod:`granwave.packing.deposit`) or jammed
+    (:mod:`granwave.packing.jam`) as ``scene.preparation`` says.
 
     Parameters
     ----------
@@ -120,7 +122,7 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
 
     Returns
     -------
-    Preparation, Deposition or None
+    Preparation, Deposition, Jamming or None
         The report on rank 0, None on the other ranks.
 
     Raises
@@ -133,7 +135,7 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
     path = Path(path)
     log = path.with_suffix(".log") if log is None else Path(log)
     rank = 0 if comm is None else comm.Get_rank()
-    report: Preparation | Deposition | None = None
+    report: Preparation | Deposition | Jamming | None = None
     error = ""
     if rank == 0:
         try:
@@ -148,7 +150,7 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
 
 
 def _prepare_here(scene: PackingScene, path: Path, log: Path,
-                  comm: Any) -> Preparation | Deposition:
+                  comm: Any) -> Preparation | Deposition | Jamming:
     """Run the preparation in this process (one rank)."""
     self_comm = None
     if comm is not None:
@@ -157,6 +159,8 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path,
         self_comm = MPI.COMM_SELF
     if scene.preparation == "deposit":
         return deposit_here(scene, path, log, self_comm)
+    if scene.preparation == "jam":
+        return jam_here(scene, path, log, self_comm)
     found, wall = run_preparation("packing_prepare.in", variables(scene, path), path, log,
                                   self_comm, _REPORT)
     return Preparation(path, int(found[1]), float(found[2]), float(found[3]), float(found[4]),

@@ -28,6 +28,7 @@ from granwave.core.sensors import write_sensors
 from granwave.core.streaming import analyse_contacts
 from granwave.core.wall import WallRecord
 from granwave.packing.deposit import Deposition
+from granwave.packing.jam import Jamming
 from granwave.packing.materials import write_materials
 from granwave.packing.prepare import Preparation, prepare
 from granwave.packing.results import Loaded, PackingResult
@@ -135,7 +136,7 @@ def run_packing(
     return result
 
 
-def write_preparation(preparation: Preparation | Deposition, path: Path) -> None:
+def write_preparation(preparation: Preparation | Deposition | Jamming, path: Path) -> None:
     """The preparation's report as JSON (its numbers; the data file is packing.data)."""
     report = asdict(preparation)
     report["path"] = preparation.path.name

@@ -19,9 +19,10 @@ from granwave.core.wall import Wall, wall_variables
 from granwave.packing.stored import check_packing_file, load_variables, read_packing
 
 LATTICES = ("hex", "square", "random")
-# how a random packing is made: compressed to jamming (granwave.packing.prepare) or deposited
-# under gravity (granwave.packing.deposit)
-PREPARATIONS = ("compress", "deposit")
+# how a random packing is made: compressed to jamming (granwave.packing.prepare), deposited
+# under gravity (granwave.packing.deposit) or jammed under a falling pressure
+# (granwave.packing.jam)
+PREPARATIONS = ("compress", "deposit", "jam")
 LOADS = ("row", "bead", "striker")
 # a striker's own radius and material, left out of a scene's plain data when not given (what it
 # stored before they existed)
@@ -35,7 +36,9 @@ DEFAULT_T = 10e-6
 def deposit_min_width(rmax: float, periodic: bool) -> float:
     """The width a deposit's box must exceed, for spheres of largest radius ``rmax``: a sphere
     rolling on another reaches spheres up to 4 rmax from its support's centre, so between walls
-    it must fit beside the largest, and periodic it must meet one image of each other."""
+    it must fit beside the largest, and periodic it must meet one image of each other. A
+    jammed packing's box is held to it too (it needs less: a sphere between the walls, one
+    image of each other periodic)."""
     return (8.0 if periodic else 4.0) * rmax
 
 
@@ -59,12 +62,16 @@ class PackingScene(SceneData):
         ``random`` only: radii uniform in ``radius (1 +- polydispersity)``, in [0, 1).
     seed : int
         ``random`` only: the seed of the preparation (same seed, same packing), >= 1.
-    preparation : {"compress", "deposit"}
+    preparation : {"compress", "deposit", "jam"}
         ``random`` only: how the packing is made. ``compress``: inserted at random, compressed
         quasi-statically until jammed, then released (:mod:`granwave.packing.prepare`; cost
         about N^1.5, a minute at 6400 grains). ``deposit``: dropped one by one onto a floor,
         each rolling until it rests on two others (:mod:`granwave.packing.deposit`; O(N), a
-        few seconds at 1e5 grains). Both store a packing at rest, touching without stress.
+        few seconds at 1e5 grains), stable under gravity only. ``jam``: started at random,
+        jammed under a lid whose pressure falls stage by stage towards the jamming point,
+        then expanded until nothing overlaps (:mod:`granwave.packing.jam`; as well jammed as
+        ``compress``, about a minute at 1e5 grains). All store a packing at rest, touching
+        without stress.
     packing : str, optional
         A stored packing (a LAMMPS data file, e.g. the ``packing.data`` of an earlier run) to
         reuse instead of building one. ``lattice``, ``across`` and ``rows`` then come from it
@@ -188,9 +195,10 @@ class PackingScene(SceneData):
         if self.lattice == "random":
             self._check_random()
         reach = deposit_min_width(1.0 + self.polydispersity, self.periodic_across) / 2.0
-        if self.preparation == "deposit" and not self.across > reach:
+        if self.preparation in ("deposit", "jam") and not self.across > reach:
             raise ValueError(
-                f"a {'periodic ' if self.periodic_across else ''}deposit is across = "
+                f"a {'periodic ' if self.periodic_across else ''}"
+                f"{'deposit' if self.preparation == 'deposit' else 'jammed packing'} is across = "
                 f"{self.across} mean diameters wide, which must exceed "
                 f"{'four' if self.periodic_across else 'two'} of the largest diameters, "
                 f"{reach / (1.0 + self.polydispersity):g} (1 + polydispersity) = {reach:g}")

@@ -196,6 +196,27 @@ def contact_overlaps(x: FloatArray, y: FloatArray, radius: FloatArray,
     return pairs[keep], alpha[keep]
 
 
+def coordination(x: FloatArray, y: FloatArray, radius: FloatArray, period_x: float | None,
+                 gap: float) -> tuple[float, float, float]:
+    """How well a packing is jammed: its mean coordination z all (2 contacts / grains, a
+    contact being a pair closer than ``gap`` to touching, :func:`contact_overlaps`), that of
+    the grains left once the rattlers (fewer than 3 contacts) are removed until none is left
+    (0 if none is left), and the rattlers' share of the grains."""
+    pairs, _ = contact_overlaps(x, y, radius, period_x, gap=gap)
+    grains = radius.size
+    alive = np.ones(grains, dtype=bool)
+    while True:
+        keep = alive[pairs[:, 0]] & alive[pairs[:, 1]]
+        z = np.bincount(pairs[keep].ravel(), minlength=grains)
+        drop = alive & (z < 3)
+        if not drop.any():
+            break
+        alive &= ~drop
+    left = int(alive.sum())
+    return (2.0 * len(pairs) / grains, 2.0 * int(keep.sum()) / max(1, left),
+            1.0 - left / grains)
+
+
 def read_packing(path: str | os.PathLike[str]) -> StoredPacking:
     """Read a LAMMPS data file of spheres (``Atoms # sphere``: id type diameter density x y z).
 
