@@ -25,8 +25,8 @@ each sphere coloured by its contacts (docs/figures/random_packings.png).
 Usage::
 
     python benchmarks/packing_prepare_scale.py --grains 1600 6400 100000 --seeds 1 \
-        --preparations deposit compress --out /tmp/p.md
-    python benchmarks/packing_prepare_scale.py --grains 400 --preparations compress deposit \
+        --preparations deposit compress jam --out /tmp/p.md
+    python benchmarks/packing_prepare_scale.py --grains 400 --preparations compress deposit jam \
         --rest 0 --figure docs/figures/random_packings.png
 """
 

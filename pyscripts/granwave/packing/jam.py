@@ -1,5 +1,5 @@
-"""Disordered packings jammed from a seed (``preparation="jam"``), in about N^1.5 / 60 of the
-compression's time.
+"""Disordered packings jammed from a seed (``preparation="jam"``): as well jammed as compressed
+ones, 1e5 grains in minutes.
 
 The spheres start at random centres (overlapping) at area fraction ``PHI_START`` between a
 floor (y = 0), side walls (or periodic across) and a lid. The lid's height is a degree of
@@ -48,8 +48,8 @@ PHI_START = 0.84    # area fraction of the random start, about the jamming point
 PRESSURES = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
 # a stage ends when every force is below this share of a contact's force at its pressure:
 # looser than a force balance needs, since the stored packing keeps only the contacts'
-# geometry; 0.1 jammed 1600 grains less well than compress, 0.01 no better than this at twice
-# the iterations (docs/performance.md, "Disordered packings at scale")
+# geometry; 0.1 jammed 1600 grains less well than compress, 0.01 about as well as this at
+# twice the iterations (docs/packing.md, "Jammed packings")
 FTOL = 0.03
 MAX_ITERATIONS = 200_000    # FIRE iterations of one stage before giving up
 _SKIN = 0.3    # jamming.cpp's pair-list skin, in largest radii (its cells: 2 rmax + skin)
