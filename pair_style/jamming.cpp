@@ -32,18 +32,44 @@ constexpr double SKIN = 0.3;    // of the largest radius: pairs listed this far 
 
 class Jam {
  public:
-  Jam(double *x, double *y, const double *radius, long n, double width, bool periodic,
-      double height) :
-      x_(x), y_(y), r_(radius), n_(n), width_(width), periodic_(periodic), h_(height),
+  // the disks in rows of cells, left to right, so that neighbours are near in memory
+  // (measured 15 % faster at 25600 disks than in the order given)
+  Jam(const double *x, const double *y, const double *radius, long n, double width,
+      bool periodic, double height) :
+      n_(n), width_(width), periodic_(periodic), h_(height), order_(n), x_(n), y_(n), r_(n),
       fx_(n), fy_(n), vx_(n), vy_(n), x0_(n), y0_(n)
   {
-    rmax_ = 0.0;
     for (long i = 0; i < n; ++i) rmax_ = std::max(rmax_, radius[i]);
+    const double reach = (2.0 + SKIN) * rmax_;
+    for (long i = 0; i < n; ++i) order_[i] = i;
+    std::stable_sort(order_.begin(), order_.end(), [&](long a, long b) {
+      const double ra = std::floor(y[a] / reach), rb = std::floor(y[b] / reach);
+      return ra < rb || (ra == rb && x[a] < x[b]);
+    });
+    for (long k = 0; k < n; ++k) {
+      x_[k] = x[order_[k]];
+      y_[k] = y[order_[k]];
+      r_[k] = radius[order_[k]];
+    }
     lid_mass_ = std::sqrt(static_cast<double>(n));    // about the disks under the lid
     build();
   }
 
   double height() const { return h_; }
+
+  // the centres, in the order given (x in [0, width) if periodic)
+  void centres(double *x, double *y) const
+  {
+    for (long k = 0; k < n_; ++k) {
+      double xk = x_[k];
+      if (periodic_) {    // as numpy's mod: exact
+        xk = std::fmod(xk, width_);
+        if (xk < 0.0) xk += width_;
+      }
+      x[order_[k]] = xk;
+      y[order_[k]] = y_[k];
+    }
+  }
 
   // minimise the enthalpy at pressure p until every force is below ftol p (a contact's
   // force at that pressure is about p times a diameter: ftol is relative to it); the FIRE
@@ -113,13 +139,12 @@ class Jam {
   }
 
  private:
-  double *x_, *y_;
-  const double *r_;
   long n_;
   double width_;
   bool periodic_;
   double h_, rmax_ = 0.0, lid_mass_ = 1.0;
-  std::vector<double> fx_, fy_, vx_, vy_, x0_, y0_;
+  std::vector<long> order_;    // the k-th disk here is disk order_[k] of the caller's
+  std::vector<double> x_, y_, r_, fx_, fy_, vx_, vy_, x0_, y0_;
   std::vector<long> pairs_;    // i0, j0, i1, j1, ...: disks within 2 rmax + skin
 
   double dx(double a, double b) const
@@ -234,9 +259,10 @@ class Jam {
    width (walls at 0 and width, or periodic) between a floor at y = 0 and a
    lid at *height, minimised at the pressures[0..nstages) in turn, each from
    where the last ended, until every force is below ftol times the pressure;
-   the centres back into x and y, the lid's height into *height and each
-   stage's FIRE iterations into iterations; returns nstages, or the index of
-   the stage that failed (why then says what happened)
+   each stage's FIRE iterations into iterations; returns nstages, with the
+   centres in x and y (x in [0, width) if periodic) and the lid's height in
+   *height; or the index of the stage that failed, x, y and *height then
+   unchanged (why then says what happened)
 ------------------------------------------------------------------------- */
 
 extern "C" long gw_jam(double *x, double *y, const double *radius, long n, double width,
@@ -247,8 +273,9 @@ extern "C" long gw_jam(double *x, double *y, const double *radius, long n, doubl
   Jam jam(x, y, radius, n, width, periodic != 0, *height);
   for (long s = 0; s < nstages; ++s) {
     iterations[s] = jam.minimise(pressures[s], ftol, max_iterations, why, why_len);
-    *height = jam.height();
     if (iterations[s] < 0) return s;
   }
+  jam.centres(x, y);
+  *height = jam.height();
   return nstages;
 }

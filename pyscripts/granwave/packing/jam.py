@@ -52,7 +52,6 @@ PRESSURES = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
 # twice the iterations (docs/packing.md, "Jammed packings")
 FTOL = 0.03
 MAX_ITERATIONS = 200_000    # FIRE iterations of one stage before giving up
-_SKIN = 0.3    # jamming.cpp's pair-list skin, in largest radii (its cells: 2 rmax + skin)
 
 
 @dataclass(frozen=True)
@@ -153,9 +152,6 @@ def jam(radius: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float
     if not ftol > 0.0 or max_iterations < 1:
         raise ValueError(f"ftol must be > 0 and max_iterations >= 1, got {ftol} and "
                          f"{max_iterations}")
-    # in rows of cells, so that neighbours are near in memory (measured 15 % faster at 25600)
-    order = np.lexsort((x, np.floor(y / ((2.0 + _SKIN) * radius.max()))))
-    radius, x, y = radius[order], x[order], y[order]
     h = ctypes.c_double(height)
     p = np.ascontiguousarray(pressures, dtype=np.float64)
     its = np.zeros(p.size, dtype=np.int64)
@@ -166,11 +162,7 @@ def jam(radius: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float
     if done != p.size:
         raise RuntimeError(f"the jamming stopped at pressure {p[done]:g} (stage {done + 1} of "
                            f"{p.size}): {why.value.decode()}")
-    if periodic:
-        x = np.mod(x, width)
-    back = np.empty_like(order)
-    back[order] = np.arange(order.size)
-    return x[back], y[back], h.value, tuple(int(k) for k in its)
+    return x, y, h.value, tuple(int(k) for k in its)
 
 
 def expand(radius: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float64],
