@@ -259,7 +259,8 @@ class Jam {
    width (walls at 0 and width, or periodic) between a floor at y = 0 and a
    lid at *height, minimised at the pressures[0..nstages) in turn, each from
    where the last ended, until every force is below ftol times the pressure;
-   each stage's FIRE iterations into iterations; returns nstages, with the
+   each stage's FIRE iterations into iterations (and to stage_done, if not
+   null, as each stage ends); returns nstages, with the
    centres in x and y (x in [0, width) if periodic) and the lid's height in
    *height; or the index of the stage that failed, x, y and *height then
    unchanged (why then says what happened)
@@ -267,13 +268,15 @@ class Jam {
 
 extern "C" long gw_jam(double *x, double *y, const double *radius, long n, double width,
                        int periodic, double *height, const double *pressures, long nstages,
-                       double ftol, long max_iterations, long *iterations, char *why,
+                       double ftol, long max_iterations, long *iterations,
+                       void (*stage_done)(long stage, long iterations), char *why,
                        long why_len)
 {
   Jam jam(x, y, radius, n, width, periodic != 0, *height);
   for (long s = 0; s < nstages; ++s) {
     iterations[s] = jam.minimise(pressures[s], ftol, max_iterations, why, why_len);
     if (iterations[s] < 0) return s;
+    if (stage_done) stage_done(s, iterations[s]);
   }
   jam.centres(x, y);
   *height = jam.height();

@@ -79,6 +79,18 @@ def test_row_of_touching_disks_shares_the_load() -> None:
     assert len(its) == 2
 
 
+def test_each_stage_is_reported_as_it_ends() -> None:
+    """stage_done hears every stage, in order, with the iterations jam() returns; and the
+    callback changes nothing."""
+    heard: list[tuple[int, int]] = []
+    args = (np.full(2, 0.5), np.array([1.0, 1.8]), np.array([0.6, 0.5]), 6.0, False, 1.2)
+    x, y, h, its = jam(*args, pressures=(1e-2, 1e-3, 1e-4),
+                       stage_done=lambda s, k: heard.append((s, k)))
+    assert heard == [(0, its[0]), (1, its[1]), (2, its[2])]
+    x2, y2, h2, its2 = jam(*args, pressures=(1e-2, 1e-3, 1e-4))
+    assert (list(x2), list(y2), h2, its2) == (list(x), list(y), h, its)
+
+
 def test_expand_leaves_overlaps_just_touching() -> None:
     """Two disks of radius 1, 1.9 apart (overlap 0.1), between walls 10 apart: expanded about
     the origin by 1 + 0.1/1.9 (times 1 + GAP_REL), they end 2 (1 + GAP_REL) apart; a disk
@@ -275,6 +287,7 @@ def ran(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("jam-cli")
     proc = _cli(out)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    (out / "stdout.txt").write_text(proc.stdout)
     return out
 
 
@@ -291,6 +304,11 @@ def test_cli_preparation_jam(ran: Path, prepared: Jamming) -> None:
     assert summary["grains"] == SCENE.grains
     assert summary["energy_closure"] < 1e-5    # tests/test_deposit.py's bound
     assert summary["work"] > 0.01
+    # a line of progress as each stage ends, with its iterations
+    said = re.findall(r"jammed 96 grains at pressure (\S+) \(stage (\d) of 5\): (\d+) FIRE "
+                      r"iterations", (ran / "stdout.txt").read_text())
+    assert said == [(f"{p:g}", str(k + 1), str(n))
+                    for k, (p, n) in enumerate(zip(PRESSURES, prepared.iterations, strict=True))]
 
 
 @pytest.mark.mpi

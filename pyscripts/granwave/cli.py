@@ -613,7 +613,8 @@ def _packing(args: argparse.Namespace) -> int:
             bar.update(done - bar.n)
 
         result = run_packing(scene, args.out, progress=advance, comm=comm,
-                             checkpoint=checkpoint, sensors=args.sensors or (), dump=args.dump)
+                             checkpoint=checkpoint, sensors=args.sensors or (), dump=args.dump,
+                             say=bar.write)
     if result is None:
         return 0
     s = result.summary()

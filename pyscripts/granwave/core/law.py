@@ -44,6 +44,10 @@ _DP = ctypes.POINTER(ctypes.c_double)
 _LP = ctypes.POINTER(_Law)
 
 
+# gw_jam's callback as each stage ends: (stage, FIRE iterations)
+JAM_STAGE_DONE = ctypes.CFUNCTYPE(None, ctypes.c_long, ctypes.c_long)
+
+
 @cache
 def library() -> ctypes.CDLL:
     """The granwave law library (``LAW_LIBRARY``), every C entry point's signature declared."""
@@ -79,7 +83,7 @@ def library() -> ctypes.CDLL:
     lib.gw_jam.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long,
                            ctypes.c_double, ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
                            ctypes.c_long, ctypes.c_double, ctypes.c_long, ctypes.c_void_p,
-                           ctypes.c_char_p, ctypes.c_long]
+                           JAM_STAGE_DONE, ctypes.c_char_p, ctypes.c_long]
     lib.gw_jam.restype = ctypes.c_long
     return lib
 

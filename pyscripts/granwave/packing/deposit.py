@@ -171,8 +171,25 @@ def variables(scene: PackingScene, deposit_file: Path, out: Path,
 
 # the printed line (the log also echoes the command, with its variables unexpanded)
 _NUMBER = r"([0-9][-+0-9.eE]*)"
-_REPORT = re.compile(rf"granwave packing_deposited\.in: deposited at height {_NUMBER} m; "
-                     rf"stored: largest overlap {_NUMBER} m")
+_REPORT = re.compile(rf"granwave packing_deposited\.in: (?:deposited|jammed) at height "
+                     rf"{_NUMBER} m; stored: largest overlap {_NUMBER} m")
+
+
+def store_touching(scene: PackingScene, radius: NDArray[np.float64], x: NDArray[np.float64],
+                   y: NDArray[np.float64], width: float, made: str, path: Path, log: Path,
+                   self_comm: Any) -> tuple[float, float]:
+    """Store a packing whose neighbours just touch (deposited or jammed, ``made``) at ``path``
+    through ``inputs/packing_deposited.in``, in this process (one rank): the height the input
+    reports and the largest overlap left (m)."""
+    raw = path.with_name(f"{path.stem}.{made}.data")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_deposit(raw, radius, x, y, width, scene.material.rho)
+    try:
+        found, _ = run_preparation("packing_deposited.in", variables(scene, raw, path, made),
+                                   path, log, self_comm, _REPORT)
+    finally:
+        raw.unlink(missing_ok=True)
+    return float(found[1]), float(found[2])
 
 
 def deposit_here(scene: PackingScene, path: Path, log: Path, self_comm: Any) -> Deposition:
@@ -180,13 +197,7 @@ def deposit_here(scene: PackingScene, path: Path, log: Path, self_comm: Any) -> 
     start = time.perf_counter()
     radius, drop = draw(scene)
     x, y = deposit(radius * (1.0 + GAP_REL), drop, box_width(scene), scene.periodic_across)
-    raw = path.with_name(path.stem + ".deposit.data")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_deposit(raw, radius, x, y, box_width(scene), scene.material.rho)
-    try:
-        found, _ = run_preparation("packing_deposited.in", variables(scene, raw, path), path,
-                                   log, self_comm, _REPORT)
-    finally:
-        raw.unlink(missing_ok=True)
-    return Deposition(path, float(found[1]), float(found[2]), smallest_alpha_y(scene),
+    height, overlap = store_touching(scene, radius, x, y, box_width(scene), "deposited", path,
+                                     log, self_comm)
+    return Deposition(path, height, overlap, smallest_alpha_y(scene),
                       time.perf_counter() - start)

@@ -18,7 +18,6 @@ number of ranks of the impact run.
 from __future__ import annotations
 
 import ctypes
-import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,18 +25,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from granwave.core.law import library
-from granwave.packing.deposit import GAP_REL, variables, write_deposit
-from granwave.packing.random_packing import (
-    box_width,
-    radii_range,
-    run_preparation,
-    smallest_alpha_y,
-)
+from granwave.core.law import JAM_STAGE_DONE, library
+from granwave.packing.deposit import GAP_REL, store_touching
+from granwave.packing.random_packing import box_width, radii_range, smallest_alpha_y
 from granwave.packing.scene import deposit_min_width
 from granwave.packing.stored import contact_overlaps
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from numpy.typing import NDArray
 
     from granwave.packing.scene import PackingScene
@@ -90,6 +86,7 @@ def jam(radius: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float
         width: float, periodic: bool, height: float,
         pressures: tuple[float, ...] = PRESSURES, ftol: float = FTOL,
         max_iterations: int = MAX_ITERATIONS,
+        stage_done: Callable[[int, int], None] | None = None,
         ) -> tuple[NDArray[np.float64], NDArray[np.float64], float, tuple[int, ...]]:
     """Centres of disks jammed under a lid at each pressure in turn (pair_style/jamming.cpp).
 
@@ -114,6 +111,8 @@ def jam(radius: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float
         below ``ftol`` times its pressure (> 0).
     max_iterations : int
         FIRE iterations of a stage at most (> 0).
+    stage_done : callable, optional
+        Called as ``stage_done(stage, iterations)`` as each stage ends (stage from 0).
 
     Returns
     -------
@@ -156,9 +155,10 @@ def jam(radius: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float
     p = np.ascontiguousarray(pressures, dtype=np.float64)
     its = np.zeros(p.size, dtype=np.int64)
     why = ctypes.create_string_buffer(256)
+    callback = JAM_STAGE_DONE(stage_done) if stage_done else JAM_STAGE_DONE()
     done = library().gw_jam(x.ctypes.data, y.ctypes.data, radius.ctypes.data, radius.size,
                             width, int(periodic), ctypes.byref(h), p.ctypes.data, p.size, ftol,
-                            max_iterations, its.ctypes.data, why, len(why))
+                            max_iterations, its.ctypes.data, callback, why, len(why))
     if done != p.size:
         raise RuntimeError(f"the jamming stopped at pressure {p[done]:g} (stage {done + 1} of "
                            f"{p.size}): {why.value.decode()}")
@@ -200,29 +200,25 @@ def draw(scene: PackingScene) -> tuple[NDArray[np.float64], NDArray[np.float64],
     return radius, x, y, height
 
 
-# the printed line (the log also echoes the command, with its variables unexpanded)
-_NUMBER = r"([0-9][-+0-9.eE]*)"
-_REPORT = re.compile(rf"granwave packing_deposited\.in: jammed at height {_NUMBER} m; "
-                     rf"stored: largest overlap {_NUMBER} m")
-
-
-def jam_here(scene: PackingScene, path: Path, log: Path, self_comm: Any) -> Jamming:
-    """Jam the scene's packing and store it at ``path`` in this process (one rank)."""
+def jam_here(scene: PackingScene, path: Path, log: Path, self_comm: Any,
+             say: Callable[[str], None] | None = None) -> Jamming:
+    """Jam the scene's packing and store it at ``path`` in this process (one rank); ``say``,
+    if given, gets a line as each stage ends."""
     start = time.perf_counter()
     radius, x, y, height = draw(scene)
     unit = 2.0 * scene.radius    # the mean diameter
+
+    def stage_done(stage: int, iterations: int) -> None:
+        if say is not None:
+            say(f"jammed {scene.grains} grains at pressure {PRESSURES[stage]:g} "
+                f"(stage {stage + 1} of {len(PRESSURES)}): {iterations} FIRE iterations, "
+                f"{time.perf_counter() - start:.1f} s")
+
     x, y, height, iterations = jam(radius / unit, x / unit, y / unit, box_width(scene) / unit,
-                                   scene.periodic_across, height / unit)
+                                   scene.periodic_across, height / unit,
+                                   stage_done=stage_done if say else None)
     x, y, width, eps = expand(radius, x * unit, y * unit, box_width(scene),
                               scene.periodic_across)
-    raw = path.with_name(path.stem + ".jam.data")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_deposit(raw, radius, x, y, width, scene.material.rho)
-    try:
-        found, _ = run_preparation("packing_deposited.in",
-                                   variables(scene, raw, path, made="jammed"), path, log,
-                                   self_comm, _REPORT)
-    finally:
-        raw.unlink(missing_ok=True)
-    return Jamming(path, height * unit, iterations, eps, float(found[2]),
-                   smallest_alpha_y(scene), time.perf_counter() - start)
+    _, overlap = store_touching(scene, radius, x, y, width, "jammed", path, log, self_comm)
+    return Jamming(path, height * unit, iterations, eps, overlap, smallest_alpha_y(scene),
+                   time.perf_counter() - start)

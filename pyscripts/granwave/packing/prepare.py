@@ -33,6 +33,8 @@ from granwave.packing.random_packing import (
 )
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from granwave.packing.scene import PackingScene
 
 # insertion: area fraction of the exclusion discs (radius rmax, centres >= 2 rmax apart) in the
@@ -103,7 +105,8 @@ _REPORT = re.compile(
 
 
 def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None,
-            comm: Any = None) -> Preparation | Deposition | Jamming | None:
+            comm: Any = None, say: Callable[[str], None] | None = None,
+            ) -> Preparation | Deposition | Jamming | None:
     """Prepare the scene's random packing and write it to ``path`` (a LAMMPS data file):
     compressed, deposited (:mod:`granwave.packing.deposit`) or jammed
     (:mod:`granwave.packing.jam`) as ``scene.preparation`` says.
@@ -119,6 +122,9 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
         LAMMPS log (default: ``path`` with suffix ``.log``).
     comm : mpi4py communicator, optional
         Every rank calls this; rank 0 prepares alone (``COMM_SELF``), the others wait.
+    say : callable, optional
+        Given a line of progress as each stage of a jam ends (rank 0 only; the other
+        preparations say nothing).
 
     Returns
     -------
@@ -139,7 +145,7 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
     error = ""
     if rank == 0:
         try:
-            report = _prepare_here(scene, path, log, comm)
+            report = _prepare_here(scene, path, log, comm, say)
         except Exception as exc:  # noqa: BLE001  (LAMMPS raises plain Exceptions; every rank must hear)
             error = str(exc)
     if comm is not None:
@@ -149,8 +155,8 @@ def prepare(scene: PackingScene, path: str | Path, log: str | Path | None = None
     return report
 
 
-def _prepare_here(scene: PackingScene, path: Path, log: Path,
-                  comm: Any) -> Preparation | Deposition | Jamming:
+def _prepare_here(scene: PackingScene, path: Path, log: Path, comm: Any,
+                  say: Callable[[str], None] | None) -> Preparation | Deposition | Jamming:
     """Run the preparation in this process (one rank)."""
     self_comm = None
     if comm is not None:
@@ -160,7 +166,7 @@ def _prepare_here(scene: PackingScene, path: Path, log: Path,
     if scene.preparation == "deposit":
         return deposit_here(scene, path, log, self_comm)
     if scene.preparation == "jam":
-        return jam_here(scene, path, log, self_comm)
+        return jam_here(scene, path, log, self_comm, say)
     found, wall = run_preparation("packing_prepare.in", variables(scene, path), path, log,
                                   self_comm, _REPORT)
     return Preparation(path, int(found[1]), float(found[2]), float(found[3]), float(found[4]),

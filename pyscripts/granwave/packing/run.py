@@ -51,6 +51,7 @@ def run_packing(
     checkpoint: Checkpointing | None = None,
     sensors: Sequence[int] = (),
     dump: bool = False,
+    say: Callable[[str], None] | None = None,
 ) -> PackingResult | None:
     """Run one packing scene and write its files into ``out``.
 
@@ -83,6 +84,9 @@ def run_packing(
     dump : bool
         Also write the per-contact text dump ``out/lammps/contacts.dump`` (OVITO); the results
         are taken in-process either way (:mod:`granwave.core.samples`, gathered over ranks).
+    say : callable, optional
+        Given a line of progress as each stage of a jammed packing's preparation ends (rank 0
+        only).
 
     Returns
     -------
@@ -107,7 +111,7 @@ def run_packing(
         packing = str(work / "prepared.data")
     if packing is not None and not resuming:
         # prepared on rank 0 alone: the packing does not depend on the number of ranks
-        preparation = prepare(scene, packing, comm=comm)
+        preparation = prepare(scene, packing, comm=comm, say=say)
         if rank == 0:
             write_preparation(preparation, out / "preparation.json")
         if comm is not None:
