@@ -32,6 +32,22 @@ BIN = Path(sys.executable).parent
 BRASS = {"R": 4.7625e-3, "rho": 8500.0, "E": 115e9, "nu": 0.30, "sigma_y": 550e6}
 
 
+def random_packing_cli(scene: Any, out: Path, mpi: int = 0) -> subprocess.CompletedProcess[str]:
+    """``granwave packing`` of a random PackingScene prepared as ``scene.preparation`` says and
+    hit by its bead pulse (under ``mpiexec -n mpi`` if mpi > 0), into ``out``."""
+    s = scene
+    cmd = [str(BIN / "granwave"), "packing", "--lattice", "random", "--across", str(s.across),
+           "--rows", str(s.rows), "--polydispersity", str(s.polydispersity), "--seed",
+           str(s.seed), "--preparation", s.preparation, "--load", "bead", "--P", str(s.P),
+           "--t-end", str(s.t_end), "--sample-every", str(s.sample_every), "--out", str(out)]
+    if mpi:
+        mpiexec = shutil.which("mpiexec", path=str(BIN)) or "mpiexec"
+        cmd = [mpiexec, "-n", str(mpi), *cmd]
+    env = {**os.environ, "TQDM_DISABLE": "1"}
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env,
+                          check=False)
+
+
 def var_args(variables: dict[str, Any]) -> list[str]:
     """``-var name value`` arguments for LAMMPS."""
     args: list[str] = []

@@ -15,9 +15,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -31,7 +29,7 @@ from granwave.packing.prepare import prepare
 from granwave.packing.random_packing import REST, box_width, smallest_alpha_y
 from granwave.packing.results import PackingResult
 from granwave.packing.stored import read_packing
-from tests.conftest import BIN
+from tests.conftest import random_packing_cli
 
 # Closed-form positions: each comes from a handful of atan2/cos/sin/acos/sqrt evaluations of
 # O(1) arguments, each good to about an ulp (1e-16 relative); 1e-12 of the disk size leaves
@@ -483,17 +481,7 @@ def test_run_on_the_deposit(run: tuple[Path, PackingResult], prepared: Depositio
 
 
 def _cli(out: Path, mpi: int = 0) -> subprocess.CompletedProcess[str]:
-    s = SCENE
-    cmd = [str(BIN / "granwave"), "packing", "--lattice", "random", "--across", str(s.across),
-           "--rows", str(s.rows), "--polydispersity", str(s.polydispersity), "--seed",
-           str(s.seed), "--preparation", "deposit", "--load", "bead", "--P", str(s.P),
-           "--t-end", str(s.t_end), "--sample-every", str(s.sample_every), "--out", str(out)]
-    if mpi:
-        mpiexec = shutil.which("mpiexec", path=str(BIN)) or "mpiexec"
-        cmd = [mpiexec, "-n", str(mpi), *cmd]
-    env = {**os.environ, "TQDM_DISABLE": "1"}
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env,
-                          check=False)
+    return random_packing_cli(SCENE, out, mpi)
 
 
 def test_cli_preparation_deposit(tmp_path: Path, ran: Path) -> None:

@@ -14,9 +14,7 @@ lid whose pressure falls stage by stage, then expanded until nothing overlaps
 from __future__ import annotations
 
 import json
-import os
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -30,7 +28,7 @@ from granwave.packing.jam import FTOL, PRESSURES, Jamming, draw, expand, jam
 from granwave.packing.prepare import prepare
 from granwave.packing.random_packing import REST, box_width, smallest_alpha_y
 from granwave.packing.stored import contact_overlaps, coordination, read_packing
-from tests.conftest import BIN
+from tests.conftest import random_packing_cli
 
 # a contact of the stored packing: a gap below 1e-4 R (benchmarks/packing_prepare_scale.py's
 # criterion, with which the compressed packings were measured)
@@ -268,17 +266,7 @@ def test_prepare_stores_the_jammed_packing(prepared: Jamming) -> None:
 
 
 def _cli(out: Path, mpi: int = 0) -> subprocess.CompletedProcess[str]:
-    s = SCENE
-    cmd = [str(BIN / "granwave"), "packing", "--lattice", "random", "--across", str(s.across),
-           "--rows", str(s.rows), "--polydispersity", str(s.polydispersity), "--seed",
-           str(s.seed), "--preparation", "jam", "--load", "bead", "--P", str(s.P),
-           "--t-end", str(s.t_end), "--sample-every", str(s.sample_every), "--out", str(out)]
-    if mpi:
-        mpiexec = shutil.which("mpiexec", path=str(BIN)) or "mpiexec"
-        cmd = [mpiexec, "-n", str(mpi), *cmd]
-    env = {**os.environ, "TQDM_DISABLE": "1"}
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env,
-                          check=False)
+    return random_packing_cli(SCENE, out, mpi)
 
 
 @pytest.fixture(scope="module")

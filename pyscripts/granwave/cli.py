@@ -480,8 +480,8 @@ def _add_packing_parser(sub: Any) -> None:
                         "about N^1.5, a minute at 6400 grains), deposit (dropped one by one "
                         "onto a floor, each resting on two others; O(N), seconds at 1e5 "
                         "grains) or jam (started at random, jammed under a falling pressure, "
-                        "expanded to touching; as well jammed as compress, about a minute at "
-                        "1e5 grains); default compress")
+                        "expanded to touching; as well jammed as compress, minutes at 1e5 "
+                        "grains); default compress")
     p.add_argument("--packing", metavar="FILE", type=Path, default=None,
                    help="reuse a stored packing (a packing.data) instead of building one; "
                         "its lattice and counts come from FILE (--lattice, --across and "
