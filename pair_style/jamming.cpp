@@ -51,7 +51,7 @@ class Jam {
       y_[k] = y[order_[k]];
       r_[k] = radius[order_[k]];
     }
-    lid_mass_ = std::sqrt(static_cast<double>(n));    // about the disks under the lid
+    lid_mass_ = width;    // a row of disks under the lid (lengths in diameters)
     build();
   }
 

@@ -50,15 +50,16 @@ JAMMING_KEYS = {"path", "height", "iterations", "expansion", "overlap_rest", "al
 def test_one_disk_between_floor_and_lid(periodic: bool, p: float) -> None:
     """One disk of radius 1/2 in a box 5 wide under the lid at pressure p: the lid's load p W
     presses it into the floor and the lid alike (unit stiffness), so y = r - p W and the lid
-    stands at 2 r - 2 p W; x does not move. ftol 1e-8: at rest every force is below 1e-8 p,
-    so each overlap is within 1e-8 p of its balance, and so are y and the lid (with one disk,
-    the lid's force per sqrt(N) is its whole force)."""
+    stands at 2 r - 2 p W; x does not move. ftol 1e-8: at rest the disk's force is below
+    1e-8 p and the lid's, over the width, below 1e-8 p too, so the lid's overlap is within
+    1e-8 p W of p W and the floor's within 1e-8 p of the lid's: y within 1e-8 p (1 + W), the
+    height (y + r less the lid's overlap) within 1e-8 p (1 + 2 W)."""
     r, width = 0.5, 5.0
     x, y, height, its = jam(np.array([r]), np.array([2.5]), np.array([0.7]), width, periodic,
                             1.3, pressures=(p,), ftol=1e-8)
     assert x[0] == 2.5
-    assert abs(y[0] - (r - p * width)) <= 2e-8 * p
-    assert abs(height - (2.0 * r - 2.0 * p * width)) <= 4e-8 * p
+    assert abs(y[0] - (r - p * width)) <= 1e-8 * p * (1.0 + width)
+    assert abs(height - (2.0 * r - 2.0 * p * width)) <= 1e-8 * p * (1.0 + 2.0 * width)
     assert len(its) == 1 and its[0] > 0
 
 
@@ -137,7 +138,8 @@ def test_expanded_packing_does_not_overlap_and_stays_in_the_box(
         big: tuple[PackingScene, tuple[np.ndarray, ...]]) -> None:
     """No pair overlaps (every neighbour at least GAP_REL of touching, less 1e-15 relative for
     the scaling's rounding); no disk crosses the floor or a wall of the grown box; the
-    expansion is small (contacts at the last pressure overlap about 5e-6 D; measured 6e-6)."""
+    expansion is small (contacts at the last pressure overlap about 1e-8 D; the largest
+    overlap, which sets it, measured 1e-7 D)."""
     scene, (radius, x, y, (width, eps, _)) = big
     pairs, alpha = contact_overlaps(x, y, radius, width if scene.periodic_across else None,
                                     gap=1e-3 * scene.radius)
@@ -146,7 +148,7 @@ def test_expanded_packing_does_not_overlap_and_stays_in_the_box(
     assert np.all(y - radius >= 0.0)
     if not scene.periodic_across:
         assert np.all(x - radius >= 0.0) and np.all(x + radius <= width)
-    assert 0.0 < eps < 1e-4
+    assert 0.0 < eps < 1e-6
 
 
 def test_as_well_jammed_as_a_compressed_packing(
@@ -154,14 +156,19 @@ def test_as_well_jammed_as_a_compressed_packing(
     """The stored packing is rigid by the rattler criterion: removing grains with fewer than 3
     contacts (gap < 1e-4 R) until none is left keeps more than 40 % of them, with z above
     3.7. Compressed packings of 1600 grains with walls kept 51-60 % with z 3.80-3.87
-    (docs/performance.md, seeds 1-2); jammed ones, seeds 1-3, measured 53-62 % with z
-    3.81-3.84 with walls, 63-79 % with z 3.87-3.89 periodic. The deposit of the same radii,
+    (docs/performance.md, seeds 1-2); jammed ones, seeds 1-3, measured 55-62 % with z
+    3.81-3.85 with walls, 63-79 % with z 3.88-3.89 periodic. The deposit of the same radii,
     stable under gravity only, keeps none."""
     scene, (radius, x, y, (width, _, _)) = big
     period = width if scene.periodic_across else None
     z_all, z, rattlers = coordination(x, y, radius, period, CONTACT_GAP * scene.radius)
     assert 1.0 - rattlers > 0.4 and z > 3.7, (z_all, z, rattlers)
     assert 3.5 < z_all < 4.2
+    # and its contacts just touch: the expansion leaves gaps of about the largest overlap at
+    # the last pressure (measured: 90 % below 1.6e-3 alpha_y; a compressed packing's release
+    # 9e-4), where stopping at 1e-6 left 0.16 alpha_y
+    pairs, alpha = contact_overlaps(x, y, radius, period, gap=CONTACT_GAP * scene.radius)
+    assert np.percentile(-alpha, 90) < 0.01 * smallest_alpha_y(scene)
     r_dep, drop = draw_deposit(scene)
     xd, yd = deposit(r_dep * (1.0 + GAP_REL), drop, box_width(scene), scene.periodic_across)
     _, _, rattlers_dep = coordination(xd, yd, r_dep, box_width(scene) if period else None,
@@ -228,9 +235,9 @@ def test_scene_refuses_narrow_jams() -> None:
 
 
 def test_settings_are_the_documented_ones() -> None:
-    """The stages fall by tens from 1e-2 to 1e-6 (the last contacts overlap about 5e-6 D, far
-    below the 1e-4 R gap that counts as a contact) at ftol 0.03 (docs/packing.md)."""
-    assert PRESSURES == (1e-2, 1e-3, 1e-4, 1e-5, 1e-6) and FTOL == 0.03
+    """The stages fall by tens from 1e-2 to 1e-8 (the last contacts overlap about 1e-8 D) at
+    ftol 0.03 (docs/packing.md)."""
+    assert PRESSURES == (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8) and FTOL == 0.03
 
 
 # ---------------------------------------------------------------------------------------------
@@ -293,7 +300,7 @@ def test_cli_preparation_jam(ran: Path, prepared: Jamming) -> None:
     assert summary["energy_closure"] < 1e-5    # tests/test_deposit.py's bound
     assert summary["work"] > 0.01
     # a line of progress as each stage ends, with its iterations
-    said = re.findall(r"jammed 96 grains at pressure (\S+) \(stage (\d) of 5\): (\d+) FIRE "
+    said = re.findall(r"jammed 96 grains at pressure (\S+) \(stage (\d) of 7\): (\d+) FIRE "
                       r"iterations", (ran / "stdout.txt").read_text())
     assert said == [(f"{p:g}", str(k + 1), str(n))
                     for k, (p, n) in enumerate(zip(PRESSURES, prepared.iterations, strict=True))]

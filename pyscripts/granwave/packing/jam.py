@@ -6,8 +6,8 @@ floor (y = 0), side walls (or periodic across) and a lid. The lid's height is a 
 freedom pressed down by a pressure; FIRE minimises the enthalpy of harmonic overlaps at each
 of ``PRESSURES`` in turn, each from where the last ended, down towards the jamming point
 (``gw_jam`` in pair_style/jamming.cpp). The jammed packing is then expanded about the origin
-by the least factor that leaves no overlap (its contacts' overlaps are about 5e-6 of a
-diameter, so the factor is about 1 + 1e-5): every contact then just touches, and the packing is
+by the least factor that leaves no overlap (its contacts' overlaps are about 1e-8 of a
+diameter, so the factor is about 1 + 1e-7): every contact then just touches, and the packing is
 stored by ``inputs/packing_deposited.in`` as a deposit is (docs/packing.md, "Jammed
 packings").
 
@@ -40,8 +40,10 @@ if TYPE_CHECKING:
 
 PHI_START = 0.84    # area fraction of the random start, about the jamming point's
 # the lid's pressures, in contact stiffness (harmonic, force = stiffness x overlap) per mean
-# diameter: a contact's overlap is about the pressure times a diameter, 5e-6 D at the last
-PRESSURES = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
+# diameter: a contact's overlap is about the pressure times a diameter; the expansion leaves
+# gaps of about the largest overlap, about 1e-7 D at the last (1e-3 alpha_y, as the
+# compression's release leaves), where stopping at 1e-6 left 0.1 alpha_y
+PRESSURES = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
 # a stage ends when every force is below this share of a contact's force at its pressure:
 # looser than a force balance needs, since the stored packing keeps only the contacts'
 # geometry; 0.1 jammed 1600 grains less well than compress, 0.01 about as well as this at
@@ -107,8 +109,8 @@ def jam(radius: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float
     pressures : tuple of float
         The lid's pressures (> 0), in the order applied.
     ftol : float
-        A stage ends when every force component (and the lid's net force per sqrt(N)) is
-        below ``ftol`` times its pressure (> 0).
+        A stage ends when every force component (and the lid's net force over the width)
+        is below ``ftol`` times its pressure (> 0).
     max_iterations : int
         FIRE iterations of a stage at most (> 0).
     stage_done : callable, optional
