@@ -33,7 +33,6 @@ constexpr double SKIN = 0.3;    // of the largest radius: pairs listed this far 
 class Jam {
  public:
   // the disks in rows of cells, left to right, so that neighbours are near in memory
-  // (measured 15 % faster at 25600 disks than in the order given)
   Jam(const double *x, const double *y, const double *radius, long n, double width,
       bool periodic, double height) :
       n_(n), width_(width), periodic_(periodic), h_(height), order_(n), x_(n), y_(n), r_(n),
@@ -145,7 +144,11 @@ class Jam {
   double h_, rmax_ = 0.0, lid_mass_ = 1.0;
   std::vector<long> order_;    // the k-th disk here is disk order_[k] of the caller's
   std::vector<double> x_, y_, r_, fx_, fy_, vx_, vy_, x0_, y0_;
-  std::vector<long> pairs_;    // i0, j0, i1, j1, ...: disks within 2 rmax + skin
+  struct Pair {
+    long i, j;
+    double reach;    // r_i + r_j
+  };
+  std::vector<Pair> pairs_;    // disks within 2 rmax + skin
 
   double dx(double a, double b) const
   {
@@ -204,10 +207,7 @@ class Jam {
           for (long j = head[c * ncy + rr]; j >= 0; j = next[j]) {
             if (j <= i) continue;
             const double ux = dx(x_[j], x_[i]), uy = y_[j] - y_[i];
-            if (ux * ux + uy * uy < reach2) {
-              pairs_.push_back(i);
-              pairs_.push_back(j);
-            }
+            if (ux * ux + uy * uy < reach2) pairs_.push_back(Pair{i, j, r_[i] + r_[j]});
           }
         }
       }
@@ -221,11 +221,11 @@ class Jam {
   {
     std::fill(fx_.begin(), fx_.end(), 0.0);
     std::fill(fy_.begin(), fy_.end(), 0.0);
-    const long np = static_cast<long>(pairs_.size());
-    for (long k = 0; k < np; k += 2) {
-      const long i = pairs_[k], j = pairs_[k + 1];
+    for (const Pair &pair : pairs_) {
+      const long i = pair.i, j = pair.j;
+      const double reach = pair.reach;
       const double ux = dx(x_[j], x_[i]), uy = y_[j] - y_[i];
-      const double d2 = ux * ux + uy * uy, reach = r_[i] + r_[j];
+      const double d2 = ux * ux + uy * uy;
       if (d2 >= reach * reach) continue;
       const double d = std::sqrt(d2);
       const double f = (reach - d) / d;
