@@ -70,7 +70,7 @@ class PackingScene(SceneData):
         few seconds at 1e5 grains), stable under gravity only. ``jam``: started at random,
         jammed under a lid whose pressure falls stage by stage towards the jamming point,
         then expanded until nothing overlaps (:mod:`granwave.packing.jam`; as well jammed as
-        ``compress``, under 4 minutes at 1e5 grains). All store a packing at rest, touching
+        ``compress``, about 4 minutes at 1e5 grains). All store a packing at rest, touching
         without stress.
     packing : str, optional
         A stored packing (a LAMMPS data file, e.g. the ``packing.data`` of an earlier run) to
