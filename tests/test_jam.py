@@ -24,7 +24,7 @@ import pytest
 from granwave.packing import PackingScene
 from granwave.packing.deposit import GAP_REL, deposit
 from granwave.packing.deposit import draw as draw_deposit
-from granwave.packing.jam import FTOL, PRESSURES, Jamming, draw, expand, jam
+from granwave.packing.jam import FTOL, PRESSURES, Jamming, expand, jam, jammed
 from granwave.packing.prepare import prepare
 from granwave.packing.random_packing import REST, box_width, smallest_alpha_y
 from granwave.packing.stored import contact_overlaps, coordination, read_packing
@@ -117,13 +117,8 @@ def test_expand_leaves_overlaps_just_touching() -> None:
 
 
 def _jammed(scene: PackingScene) -> tuple[np.ndarray, ...]:
-    """The scene's jammed and expanded packing, as jam_here makes it (without LAMMPS)."""
-    radius, x, y, height = draw(scene)
-    unit = 2.0 * scene.radius
-    xj, yj, _, its = jam(radius / unit, x / unit, y / unit, box_width(scene) / unit,
-                         scene.periodic_across, height / unit)
-    x, y, width, eps = expand(radius, xj * unit, yj * unit, box_width(scene),
-                              scene.periodic_across)
+    """The scene's jammed and expanded packing, as jam_here stores it (without LAMMPS)."""
+    radius, x, y, width, eps, _, its = jammed(scene)
     return radius, x, y, np.array([width, eps, sum(its)])
 
 

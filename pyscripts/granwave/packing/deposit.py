@@ -27,12 +27,13 @@ from granwave.core.law import library
 from granwave.packing.random_packing import (
     as_variables,
     box_width,
+    drawn_radii,
     radii_range,
     relaxation_variables,
     run_preparation,
     smallest_alpha_y,
 )
-from granwave.packing.scene import deposit_min_width
+from granwave.packing.scene import check_deposit_width
 from granwave.packing.stored import STRIKER_GAP_REL
 
 if TYPE_CHECKING:
@@ -107,10 +108,7 @@ def deposit(radius: NDArray[np.float64], drop: NDArray[np.float64], width: float
                          f"and {drop.shape}")
     if not np.all(np.isfinite(radius)) or radius.min() <= 0.0:
         raise ValueError(f"every radius must be finite and > 0, got min {radius.min()}")
-    reach = deposit_min_width(float(radius.max()), periodic)
-    if not width > reach:
-        raise ValueError(f"width {width} must exceed {'eight' if periodic else 'four'} of the "
-                         f"largest radii ({reach}){' when periodic' if periodic else ''}")
+    check_deposit_width(width, float(radius.max()), periodic)
     low, high = (np.zeros_like(radius), np.full_like(radius, width)) if periodic else (
         radius, width - radius)
     outside = ~((drop >= low) & ((drop < high) if periodic else (drop <= high)))
@@ -133,12 +131,9 @@ def draw(scene: PackingScene) -> tuple[NDArray[np.float64], NDArray[np.float64]]
     """The scene's radii, uniform in R (1 +- polydispersity), and drop points, uniform in
     the box across (for the radii :func:`deposit` is given, ``(1 + GAP_REL)`` times these),
     drawn from its seed (numpy's PCG64)."""
-    rng = np.random.default_rng(scene.seed)
-    n = scene.across * scene.rows
-    rmin, rmax = radii_range(scene)
-    radius = rmin + (rmax - rmin) * rng.random(n)
+    rng, radius = drawn_radii(scene)
     width = box_width(scene)
-    u = rng.random(n)
+    u = rng.random(radius.size)
     reach = radius * (1.0 + GAP_REL)
     drop = u * width if scene.periodic_across else reach + u * (width - 2.0 * reach)
     return radius, drop

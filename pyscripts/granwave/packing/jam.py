@@ -27,8 +27,13 @@ import numpy as np
 
 from granwave.core.law import JAM_STAGE_DONE, library
 from granwave.packing.deposit import GAP_REL, store_touching
-from granwave.packing.random_packing import box_width, radii_range, smallest_alpha_y
-from granwave.packing.scene import deposit_min_width
+from granwave.packing.random_packing import (
+    box_width,
+    drawn_radii,
+    radii_range,
+    smallest_alpha_y,
+)
+from granwave.packing.scene import check_deposit_width
 from granwave.packing.stored import contact_overlaps
 
 if TYPE_CHECKING:
@@ -142,10 +147,7 @@ def jam(radius: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float
         raise ValueError("radius, x and y must be finite")
     if radius.min() <= 0.0:
         raise ValueError(f"every radius must be > 0, got min {radius.min()}")
-    reach = deposit_min_width(float(radius.max()), periodic)
-    if not width > reach:
-        raise ValueError(f"width {width} must exceed {'eight' if periodic else 'four'} of the "
-                         f"largest radii ({reach}){' when periodic' if periodic else ''}")
+    check_deposit_width(width, float(radius.max()), periodic)
     if not height > 0.0:
         raise ValueError(f"height must be > 0, got {height}")
     if not pressures or min(pressures) <= 0.0 or not all(map(np.isfinite, pressures)):
@@ -189,17 +191,30 @@ def draw(scene: PackingScene) -> tuple[NDArray[np.float64], NDArray[np.float64],
                                        NDArray[np.float64], float]:
     """The scene's radii (the same as a deposit's of the seed) and random starting centres at
     area fraction ``PHI_START``, drawn from its seed (numpy's PCG64); and the lid's height."""
-    rng = np.random.default_rng(scene.seed)
-    n = scene.across * scene.rows
-    rmin, rmax = radii_range(scene)
-    radius = rmin + (rmax - rmin) * rng.random(n)
+    rng, radius = drawn_radii(scene)
+    _, rmax = radii_range(scene)
     width = box_width(scene)
     height = float(np.pi * np.sum(radius**2) / (PHI_START * width))
     height = max(height, 2.0 * rmax)
-    u, v = rng.random(n), rng.random(n)
+    u, v = rng.random(radius.size), rng.random(radius.size)
     x = u * width if scene.periodic_across else radius + u * (width - 2.0 * radius)
     y = radius + v * (height - 2.0 * radius)
     return radius, x, y, height
+
+
+def jammed(scene: PackingScene, stage_done: Callable[[int, int], None] | None = None,
+           ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float,
+                      float, float, tuple[int, ...]]:
+    """The scene's packing drawn, jammed and expanded (what is then stored), in metres: its
+    radii and centres, the width it grew to, the expansion eps, the lid's height at the last
+    pressure and each stage's FIRE iterations (``stage_done`` as for :func:`jam`)."""
+    radius, x, y, height = draw(scene)
+    unit = 2.0 * scene.radius    # the mean diameter
+    x, y, height, iterations = jam(radius / unit, x / unit, y / unit, box_width(scene) / unit,
+                                   scene.periodic_across, height / unit, stage_done=stage_done)
+    x, y, width, eps = expand(radius, x * unit, y * unit, box_width(scene),
+                              scene.periodic_across)
+    return radius, x, y, width, eps, height * unit, iterations
 
 
 def jam_here(scene: PackingScene, path: Path, log: Path, self_comm: Any,
@@ -207,8 +222,6 @@ def jam_here(scene: PackingScene, path: Path, log: Path, self_comm: Any,
     """Jam the scene's packing and store it at ``path`` in this process (one rank); ``say``,
     if given, gets a line as each stage ends."""
     start = time.perf_counter()
-    radius, x, y, height = draw(scene)
-    unit = 2.0 * scene.radius    # the mean diameter
 
     def stage_done(stage: int, iterations: int) -> None:
         if say is not None:
@@ -216,11 +229,7 @@ def jam_here(scene: PackingScene, path: Path, log: Path, self_comm: Any,
                 f"(stage {stage + 1} of {len(PRESSURES)}): {iterations} FIRE iterations, "
                 f"{time.perf_counter() - start:.1f} s")
 
-    x, y, height, iterations = jam(radius / unit, x / unit, y / unit, box_width(scene) / unit,
-                                   scene.periodic_across, height / unit,
-                                   stage_done=stage_done if say else None)
-    x, y, width, eps = expand(radius, x * unit, y * unit, box_width(scene),
-                              scene.periodic_across)
+    radius, x, y, width, eps, height, iterations = jammed(scene, stage_done if say else None)
     _, overlap = store_touching(scene, radius, x, y, width, "jammed", path, log, self_comm)
-    return Jamming(path, height * unit, iterations, eps, overlap, smallest_alpha_y(scene),
+    return Jamming(path, height, iterations, eps, overlap, smallest_alpha_y(scene),
                    time.perf_counter() - start)

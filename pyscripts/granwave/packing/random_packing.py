@@ -1,7 +1,7 @@
-"""What every random packing shares, compressed (:mod:`granwave.packing.prepare`) or
-deposited (:mod:`granwave.packing.deposit`): its radii and box width, the unit of its overlaps
-(alpha_y of the smallest pair), the minimisation that relaxes it before it is stored, and the
-run of the LAMMPS input that stores it."""
+"""What every random packing shares, compressed (:mod:`granwave.packing.prepare`), deposited
+(:mod:`granwave.packing.deposit`) or jammed (:mod:`granwave.packing.jam`): its radii and box
+width, the unit of its overlaps (alpha_y of the smallest pair), the minimisation that relaxes
+it before it is stored, and the run of the LAMMPS input that stores it."""
 
 from __future__ import annotations
 
@@ -11,11 +11,15 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from granwave.core.alerts import OscillationWarning
 from granwave.core.plugin import input_path
 from granwave.core.runtime import new_lammps, pass_on_warnings, raise_input_error
 
 if TYPE_CHECKING:
+    from numpy.typing import NDArray
+
     from granwave.packing.scene import PackingScene
 
 # overlaps, in units of alpha_y of the smallest pair (the smallest alpha_y of the packing):
@@ -31,6 +35,15 @@ DT_OVERLAP = 0.05
 def radii_range(scene: PackingScene) -> tuple[float, float]:
     """Smallest and largest radius a random packing of the scene can hold (m)."""
     return scene.radius * (1.0 - scene.polydispersity), scene.radius * (1.0 + scene.polydispersity)
+
+
+def drawn_radii(scene: PackingScene) -> tuple[np.random.Generator, NDArray[np.float64]]:
+    """The radii of a deposited or jammed packing, uniform in R (1 +- polydispersity): the
+    first draws of numpy's PCG64 seeded with the scene's seed, which is returned too, for what
+    the preparation draws next (the compression draws its own in LAMMPS)."""
+    rng = np.random.default_rng(scene.seed)
+    rmin, rmax = radii_range(scene)
+    return rng, rmin + (rmax - rmin) * rng.random(scene.across * scene.rows)
 
 
 def box_width(scene: PackingScene) -> float:

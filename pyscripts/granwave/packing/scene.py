@@ -42,6 +42,14 @@ def deposit_min_width(rmax: float, periodic: bool) -> float:
     return (8.0 if periodic else 4.0) * rmax
 
 
+def check_deposit_width(width: float, rmax: float, periodic: bool) -> None:
+    """Refuse a box no wider than :func:`deposit_min_width` (ValueError naming both)."""
+    reach = deposit_min_width(rmax, periodic)
+    if not width > reach:
+        raise ValueError(f"width {width} must exceed {'eight' if periodic else 'four'} of the "
+                         f"largest radii ({reach}){' when periodic' if periodic else ''}")
+
+
 @dataclass(frozen=True)
 class PackingScene(SceneData):
     """Spheres whose centres lie in one plane, hit by a pulse or a striker (``inputs/packing.in``).
