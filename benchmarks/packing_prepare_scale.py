@@ -47,8 +47,8 @@ from granwave.core.runtime import run_input
 from granwave.packing import PackingScene
 from granwave.packing.jam import Jamming
 from granwave.packing.prepare import Preparation, prepare
-from granwave.packing.random_packing import smallest_alpha_y
-from granwave.packing.stored import contact_overlaps, coordination, read_packing
+from granwave.packing.random_packing import box_width, smallest_alpha_y
+from granwave.packing.stored import StoredPacking, contact_overlaps, coordination, read_packing
 
 # contact: a gap below 1e-4 R (the stored overlaps are < 0.01 alpha_y ~ 2e-6 R; the tests'
 # criterion of a bead in contact, tests/test_packing_random.py)
@@ -62,18 +62,10 @@ def scene_for(grains: int, seed: int, preparation: str) -> PackingScene:
                         seed=seed, preparation=preparation, load="bead")
 
 
-def contacts(path: Path, radius: float) -> tuple[np.ndarray, int]:
-    """The pairs of a stored packing closer than GAP_REL R, and its grains."""
-    p = read_packing(path)
+def contacts(p: StoredPacking, radius: float) -> np.ndarray:
+    """The pairs of a stored packing closer than GAP_REL R."""
     pairs, _ = contact_overlaps(p.x, p.y, p.radius, None, gap=GAP_REL * radius)
-    return pairs, p.grains
-
-
-def coordination_of(path: Path, radius: float) -> tuple[float, float, float]:
-    """z all, z of the non-rattlers and the rattlers' share of a stored packing
-    (:func:`granwave.packing.stored.coordination`, contacts closer than GAP_REL R)."""
-    p = read_packing(path)
-    return coordination(p.x, p.y, p.radius, None, GAP_REL * radius)
+    return pairs
 
 
 def draw_packings(packings: list[tuple[str, Path]], radius: float, path: Path) -> None:
@@ -89,7 +81,7 @@ def draw_packings(packings: list[tuple[str, Path]], radius: float, path: Path) -
                              squeeze=False)
     for ax, (name, data) in zip(axes[0], packings, strict=True):
         p = read_packing(data)
-        pairs, grains = contacts(data, radius)
+        pairs, grains = contacts(p, radius), p.grains
         z = np.bincount(pairs.ravel(), minlength=grains)
         d = 2.0 * radius
         discs = PatchCollection([Circle((x / d, y / d), r / d)
@@ -110,9 +102,8 @@ def draw_packings(packings: list[tuple[str, Path]], radius: float, path: Path) -
     plt.close(fig)
 
 
-def bulk_fraction(path: Path, width: float) -> float:
+def bulk_fraction(p: StoredPacking, width: float) -> float:
     """Area fraction of the centres more than 4 rmax inside the lowest and highest centre."""
-    p = read_packing(path)
     low, high = p.y.min() + 4.0 * p.rmax, p.y.max() - 4.0 * p.rmax
     band = (p.y >= low) & (p.y < high)
     return float(np.sum(np.pi * p.radius[band] ** 2) / (width * (high - low)))
@@ -151,23 +142,24 @@ def case(grains: int, seed: int, preparation: str, t_rest: float,
     r = prepare(scene, data)
     wall = time.perf_counter() - start
     assert r is not None
-    width = scene.across * 2.0 * scene.radius
+    width = box_width(scene)
     alpha_y = smallest_alpha_y(scene)
-    phi_jammed = jam = ""
+    p = read_packing(data)
+    jam = ""
     iterations = fire_iterations(data.with_suffix(".log"))
+    height = None
     if isinstance(r, Preparation):
-        p = read_packing(data)
-        phi_jammed = f"{np.sum(np.pi * p.radius**2) / (width * r.height_jammed):.4f}"
+        height = r.height_jammed
         jam = f"{r.overlap_jammed / alpha_y:.3f}"
     elif isinstance(r, Jamming):    # its own FIRE, then the store's minimisation
-        p = read_packing(data)
-        phi_jammed = f"{np.sum(np.pi * p.radius**2) / (width * r.height):.4f}"
+        height = r.height
         iterations += sum(r.iterations)
-    z_all, z, rattlers = coordination_of(data, scene.radius)
+    phi_jammed = "" if height is None else f"{np.sum(np.pi * p.radius**2) / (width * height):.4f}"
+    z_all, z, rattlers = coordination(p.x, p.y, p.radius, None, GAP_REL * scene.radius)
     ke, pe = (rest_energy(data, scene, t_rest, out / "rest") if t_rest > 0
               else (math.nan, math.nan))
     return (f"| {scene.grains} | {seed} | {preparation} | {wall:.1f} | "
-            f"{iterations} | {bulk_fraction(data, width):.4f} | "
+            f"{iterations} | {bulk_fraction(p, width):.4f} | "
             f"{phi_jammed} | {z_all:.3f} | {z:.3f} | {rattlers:.3f} | {jam} | "
             f"{r.overlap_rest / alpha_y:.2e} | {ke:.2e} | {pe:.2e} |"), data
 
