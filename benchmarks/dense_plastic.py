@@ -9,7 +9,7 @@ and rotated round by round; every ratio is a case's loop (or Pair) time over tha
     just touching, each velocity component drawn in [-2, 2] m/s, 20000 steps of 5 ns, so most
     contacts yield and then unload and reload; cases ``hertz/history``, ``granular``
     (``pair granular hertz/material``), ``pag`` and ``pag trapezoid`` (``loading_work
-    trapezoid``: the loading work by the trapezoid instead of Gauss-Legendre).
+    trapezoid``: the loading work by the trapezoid instead of the exact integral).
 ``chain``
     ``inputs/chain.in`` through ``benchmarks/inputs/chain_variants.in``: 1000 beads hit by the
     20 kN / 10 us half-sine (``fix halfsine``), 20000 steps; ``hertz/history``, ``pag`` and
@@ -26,9 +26,9 @@ copied at start, and every round runs fresh copies of those: on this machine two
 byte-identical copies of one plugin, in two files, were seen to differ by 1.8x in Pair time
 run after run (the placement of the file's pages, presumably), so a single copy per build
 can bias a comparison of builds; fresh copies turn that into scatter between rounds. The
-thermo output of one gran/ep case must be identical between builds
+thermo output of one gran/ep case is compared between builds
 (printed with 17 digits in the dense scene, with 17 in the chain, 10 in the packing): the
-report says whether it is.
+report names the columns that are identical and how far the others differ.
 
 ``--callgrind`` counts instructions instead (valgrind's callgrind, whole run, each case once:
 free of the timing noise of a shared machine); the dense scene is then 10 x 20 beads (200,
@@ -212,6 +212,45 @@ def thermo_block(log: str) -> str:
     return log[head:log.find("Loop time of", head)]
 
 
+def thermo_agreement(ref: str, runs: Sequence[str]) -> str:
+    """Say how far thermo blocks agree with a reference block, column by column.
+
+    Parameters
+    ----------
+    ref : str
+        The reference block (:func:`thermo_block`).
+    runs : sequence of str
+        The blocks to compare with it.
+
+    Returns
+    -------
+    str
+        "identical in every round", or the columns that are bitwise equal and the largest
+        relative difference of each other column; "DIFFERS" if the blocks do not even have
+        the same shape.
+    """
+    if all(r == ref for r in runs):
+        return "identical in every round"
+
+    def table(block: str) -> tuple[list[str], list[list[float]]]:
+        lines = [ln.split() for ln in block.strip().splitlines()]
+        return lines[0], [[float(v) for v in ln] for ln in lines[1:]]
+
+    head, base = table(ref)
+    worst = dict.fromkeys(head, 0.0)
+    for run in runs:
+        h, rows = table(run)
+        if h != head or len(rows) != len(base):
+            return "DIFFERS"
+        for row, brow in zip(rows, base, strict=True):
+            for name, v, b in zip(head, row, brow, strict=True):
+                if v != b:
+                    worst[name] = max(worst[name], abs(v - b) / max(abs(b), 1e-300))
+    equal = [n for n, w in worst.items() if w == 0.0]
+    other = [f"{n} by <= {w:.1e} relative" for n, w in worst.items() if w > 0.0]
+    return f"{', '.join(equal)} identical in every round; {', '.join(other)}"
+
+
 @dataclass
 class Sample:
     """One timed run.
@@ -313,9 +352,9 @@ def report_scene(scene: Scene, samples: dict[str, list[Sample]]) -> list[str]:
         builds = [n for n in samples if n.startswith(f"{g}[")]
         if len(builds) > 1:
             ref = samples[builds[0]][0].thermo
-            same = all(s.thermo == ref for n in builds for s in samples[n])
+            runs = [s.thermo for n in builds for s in samples[n]]
             notes.append(f"- thermo output of {', '.join(builds)}: "
-                         + ("identical in every round" if same else "DIFFERS"))
+                         + thermo_agreement(ref, runs))
             for n in builds[1:]:
                 r = [s.loop / b.loop for s, b in zip(samples[n], samples[builds[0]], strict=True)]
                 notes.append(f"- {n} / {builds[0]} loop time: {fmt_spread(r)}")

@@ -107,6 +107,44 @@ namespace Pag {
 }    // namespace Pag
 
 /* ----------------------------------------------------------------------
+   coefficients of the series that integrates the PAG plastic curve
+   (ContactLaw::pag_series): c_n = 1 / (s (s+1) ... (s+n)), s = C3 + 1, and
+   for each bin of x (width 1/BINS_PER_UNIT) the last term it needs: the
+   terms are positive, and past n > 2x each is less than half the one
+   before, so the sum stops where a term at the bin's top falls below
+   1e-17 of the sum at its bottom
+------------------------------------------------------------------------- */
+
+struct PagSeries {
+  static constexpr int NTERM = 120;
+  static constexpr int BINS_PER_UNIT = 4;
+  static constexpr int NBIN = 4 * 40;    // x < 40: at < 408, above both area-law switches
+  double c[NTERM] = {};
+  int last[NBIN] = {};
+
+  constexpr PagSeries()
+  {
+    const double s = Pag::C3 + 1.0;
+    c[0] = 1.0 / s;
+    for (int n = 1; n < NTERM; n++) c[n] = c[n - 1] / (s + n);
+    for (int k = 0; k < NBIN; k++) {
+      const double lo = static_cast<double>(k) / BINS_PER_UNIT, hi = lo + 1.0 / BINS_PER_UNIT;
+      double sum_lo = 0.0, pow_lo = 1.0, pow_hi = 1.0;
+      int n = 0;
+      for (; n < NTERM - 1; n++) {
+        sum_lo += c[n] * pow_lo;
+        if (n > 2.0 * hi && c[n] * pow_hi < 1e-17 * sum_lo) break;
+        pow_lo *= lo;
+        pow_hi *= hi;
+      }
+      last[k] = n;
+    }
+  }
+};
+
+inline constexpr PagSeries PAG_SERIES{};
+
+/* ----------------------------------------------------------------------
    state of an unloading/reloading branch, fixed by alpha_max:
    F = f_max ((alpha - alpha_r)/(alpha_max - alpha_r))^n  for alpha > alpha_r
 ------------------------------------------------------------------------- */
@@ -148,6 +186,13 @@ class ContactLaw {
       c7c6_ = Pag::C7_MINUS_C6_PRINTED;
     }
     thornton_p_ = (tp == ThorntonPressure::P_Y) ? py : sigma_y;
+    // the plastic work's values at yield and at the area-law switch, in units of A_y alpha_y
+    // sigma_y (pag_work_power's and pag_work_line's lower limits)
+    work_at_yield_ = pag_work_power(1.0, 1.0, 1.0);
+    const PagPoint s = pag_point(alpha0_);
+    work_power_to_switch_ = pag_work_power(alpha0_, std::pow(alpha0_, Pag::C3), s.decay) -
+        work_at_yield_;
+    work_line_at_switch_ = pag_work_line(alpha0_, s.decay);
   }
 
   Model model() const { return model_; }
@@ -172,7 +217,28 @@ class ContactLaw {
     const double at = alpha / ay;
     if (at <= 1.0) return fy * at * std::sqrt(at);
     if (model_ == Model::THORNTON) return fy + M_PI * thornton_p_ * rstar * (alpha - ay);
-    return sigma_y_ * M_PI * rstar * ay * pag_shape(at);    // Eq. 14, A_y = pi R* alpha_y
+    return pag_force(rstar, pag_point(at));
+  }
+
+  /* --------------------------------------------------------------------
+     force on the first-loading curve at overlap alpha > 0 and the work
+     int_0^alpha F of the curve up to there, in closed form (see work_to)
+  ----------------------------------------------------------------------- */
+
+  struct Loading {
+    double force;
+    double work;
+  };
+
+  Loading loading(double rstar, double alpha) const
+  {
+    const double at = alpha / (ky_ * rstar);    // loading_force's test of yield
+    if (model_ != Model::PAG || at <= 1.0) {
+      const double force = loading_force(rstar, alpha);
+      return {force, closed_work(rstar, alpha, force)};
+    }
+    const PagPoint p = pag_point(at);
+    return {pag_force(rstar, p), pag_work(rstar, p)};
   }
 
   /* --------------------------------------------------------------------
@@ -181,9 +247,23 @@ class ContactLaw {
 
   Branch branch(double rstar, double alpha_max) const
   {
+    return branch_from(rstar, alpha_max, loading_force(rstar, alpha_max));
+  }
+
+  // the same, also setting *work to int_0^alpha_max F of the loading curve
+  Branch branch(double rstar, double alpha_max, double *work) const
+  {
+    const Loading l = loading(rstar, alpha_max);
+    *work = l.work;
+    return branch_from(rstar, alpha_max, l.force);
+  }
+
+  // the branch given f_max = loading_force(rstar, alpha_max)
+  Branch branch_from(double rstar, double alpha_max, double f_max) const
+  {
     Branch b;
     b.alpha_max = alpha_max;
-    b.f_max = loading_force(rstar, alpha_max);
+    b.f_max = f_max;
     const double ay = ky_ * rstar;
     if (model_ == Model::HERTZ || alpha_max <= ay) return b;    // Hertz: alpha_r 0, n 3/2
     if (model_ == Model::THORNTON) {
@@ -233,56 +313,47 @@ class ContactLaw {
   }
 
   /* --------------------------------------------------------------------
-     work of the loading curve from alpha_a to alpha_b (zero if alpha_b <= alpha_a):
-     closed form where there is one, 5-point Gauss-Legendre otherwise
+     work of the loading curve from 0 to alpha > 0, int_0^alpha F, exact:
+     Hertz part 2/5 F alpha; Thornton's line a polynomial; PAG's plastic
+     curve (Eq. 14) through the incomplete gamma function (pag_series),
+     relative error ~1e-16 (docs/pair_gran_ep.md, Energy)
+  ----------------------------------------------------------------------- */
+
+  double work_to(double rstar, double alpha) const
+  {
+    return loading(rstar, alpha).work;
+  }
+
+  /* --------------------------------------------------------------------
+     work of the loading curve from alpha_a to alpha_b (zero if alpha_b <= alpha_a)
   ----------------------------------------------------------------------- */
 
   double loading_work(double rstar, double alpha_a, double alpha_b) const
   {
     if (alpha_a < 0.0) alpha_a = 0.0;    // no force, no work, while apart
     if (alpha_b <= alpha_a) return 0.0;
-    const double ay = ky_ * rstar;
-    double work = 0.0;
-    if (alpha_a < ay) {    // Hertz part: int F = 2/5 F alpha
-      const double top = (alpha_b < ay) ? alpha_b : ay;
-      work += 0.4 * (loading_force(rstar, top) * top - loading_force(rstar, alpha_a) * alpha_a);
-      if (alpha_b <= ay) return work;
-      alpha_a = ay;
-    }
-    if (model_ == Model::HERTZ) {
-      return work + 0.4 * (loading_force(rstar, alpha_b) * alpha_b -
-                           loading_force(rstar, alpha_a) * alpha_a);
-    }
-    if (model_ == Model::THORNTON) {
-      const double fy = kf_ * rstar * rstar;
-      const double k = M_PI * thornton_p_ * rstar;
-      const double ua = alpha_a - ay, ub = alpha_b - ay;
-      return work + fy * (ub - ua) + 0.5 * k * (ub * ub - ua * ua);
-    }
-    // PAG plastic part, piecewise smooth with a kink at the area-law switch
-    const double kink = alpha0_ * ay;
-    if (alpha_a < kink && alpha_b > kink) {
-      work += gauss(rstar, alpha_a, kink);
-      alpha_a = kink;
-    }
-    return work + gauss(rstar, alpha_a, alpha_b);
+    const double below = (alpha_a > 0.0) ? work_to(rstar, alpha_a) : 0.0;
+    return work_to(rstar, alpha_b) - below;
   }
 
   /* --------------------------------------------------------------------
-     loading_work trapezoid: the work a record adds when alpha_max grows
-     from alpha_a to alpha_b, f_a and f_b being loading_force() there (f_a
-     unused if alpha_a is 0). PAG: the Hertz part below yield in closed form,
+     loading_work trapezoid, for PAG: the work a record adds when alpha_max
+     grows from alpha_a to alpha_b, f_a and f_b being loading_force() there
+     (f_a unused if alpha_a is 0): the Hertz part below yield in closed form,
      above it (f + f_b)/2 (alpha_b - alpha) from alpha_a or from the plastic
-     side of yield, the rule of velocity Verlet's own work on the beads;
-     Thornton and Hertz: loading_work(), which that rule is for them
+     side of yield, the rule of velocity Verlet's own work on the beads.
+     Thornton's line and Hertz integrate exactly by that rule, so for them
+     trapezoid() is false and their records keep work_to()
   ----------------------------------------------------------------------- */
 
-  bool trapezoid() const { return loading_work_ == LoadingWork::TRAPEZOID; }
+  bool trapezoid() const
+  {
+    return loading_work_ == LoadingWork::TRAPEZOID && model_ == Model::PAG;
+  }
 
   double trapezoid_work(double rstar, double alpha_a, double f_a, double alpha_b,
                         double f_b) const
   {
-    if (model_ != Model::PAG) return loading_work(rstar, alpha_a, alpha_b);
     if (alpha_a < 0.0) alpha_a = f_a = 0.0;    // no force, no work, while apart
     if (alpha_b <= alpha_a) return 0.0;
     const double ay = ky_ * rstar;
@@ -292,7 +363,7 @@ class ContactLaw {
       work = 0.4 * (kf_ * rstar * rstar * ay - f_a * alpha_a);
       // from the plastic side of yield, where the printed form's force jumps (by 0.3 %)
       alpha_a = ay;
-      f_a = sigma_y_ * M_PI * rstar * ay * pag_shape(1.0);
+      f_a = pag_force(rstar, pag_point(1.0));
     }
     return work + 0.5 * (f_a + f_b) * (alpha_b - alpha_a);
   }
@@ -303,8 +374,9 @@ class ContactLaw {
 
   double dissipation(double rstar, double alpha_max) const
   {
-    const Branch b = branch(rstar, alpha_max);
-    return loading_work(rstar, 0.0, alpha_max) - branch_capacity(b);
+    double work;
+    const Branch b = branch(rstar, alpha_max, &work);
+    return work - branch_capacity(b);
   }
 
   // x^y for x in [0, 1]; sqrt for the Hertz exponent that recurs
@@ -315,10 +387,31 @@ class ContactLaw {
   }
 
  private:
-  // pbar(at)/sigma_y * A(at)/A_y for at > 1 (Eqs. 8, 10, 14, 15)
-  double pag_shape(double at) const { return pag_pressure(pag_decay(at)) * pag_area(at); }
+  // loading()'s work where it is a polynomial: below yield (and for Hertz) 2/5 F alpha;
+  // Thornton's line above yield 2/5 F_y alpha_y + F_y u + pi p R* u^2 / 2, u = alpha - alpha_y
+  double closed_work(double rstar, double alpha, double force) const
+  {
+    const double ay = ky_ * rstar;
+    if (model_ == Model::HERTZ || alpha / ay <= 1.0) return 0.4 * (force * alpha);
+    const double fy = kf_ * rstar * rstar;
+    const double u = alpha - ay;
+    return 0.4 * fy * ay + fy * u + 0.5 * M_PI * thornton_p_ * rstar * u * u;
+  }
 
-  // its factors: exp(-C2 (at - 1)); pbar/sigma_y from that; A/A_y
+  // a point of the PAG plastic curve, at = alpha/alpha_y > 1: exp(-C2 (at - 1)) and A/A_y
+  struct PagPoint {
+    double at, decay, area;
+  };
+
+  PagPoint pag_point(double at) const { return {at, pag_decay(at), pag_area(at)}; }
+
+  // Eq. 14: F = pbar A, A_y = pi R* alpha_y (Eqs. 8, 10, 15 for the factors)
+  double pag_force(double rstar, const PagPoint &p) const
+  {
+    return sigma_y_ * M_PI * rstar * (ky_ * rstar) * (pag_pressure(p.decay) * p.area);
+  }
+
+  // pag_force's factors: exp(-C2 (at - 1)); pbar/sigma_y from that; A/A_y
   static double pag_decay(double at) { return std::exp(-Pag::C2 * (at - 1.0)); }
   double pag_pressure(double decay) const { return Pag::C1 - (Pag::C1 - p0_) * decay; }
   double pag_area(double at) const
@@ -326,37 +419,48 @@ class ContactLaw {
     return (at < alpha0_) ? std::pow(at, Pag::C3) : Pag::C4 * at - c5_;
   }
 
-  // 5-point Gauss-Legendre on sub-intervals no wider than alpha_y (relative error < 1e-10)
-  // of the PAG loading curve (its only caller, loading_work): loading_force's PAG branches
-  // with their factors taken out of the loop, the same operations in the same order
-  double gauss(double rstar, double a, double b) const
+  /* --------------------------------------------------------------------
+     work of the loading curve to a plastic point: the Hertz part to yield,
+     2/5 F_y alpha_y, plus the plastic curve's integral from yield, in units
+     of sigma_y A_y alpha_y the primitive of pbar/sigma_y A/A_y over at
+  ----------------------------------------------------------------------- */
+
+  double pag_work(double rstar, const PagPoint &p) const
   {
-    static constexpr double X[5] = {0.0, 0.5384693101056831, -0.5384693101056831,
-                                    0.9061798459386640, -0.9061798459386640};
-    static constexpr double W[5] = {0.5688888888888889, 0.4786286704993665,
-                                    0.4786286704993665, 0.2369268850561891,
-                                    0.2369268850561891};
     const double ay = ky_ * rstar;
-    const double fy = kf_ * rstar * rstar;
-    const double scale = sigma_y_ * M_PI * rstar * ay;    // Eq. 14, as in loading_force
-    const int nsub = 1 + static_cast<int>((b - a) / ay);
-    const double h = (b - a) / nsub;
-    const double half = 0.5 * h;
-    double sum = 0.0;
-    for (int k = 0; k < nsub; ++k) {
-      const double mid = a + (k + 0.5) * h;
-      // the libm calls of the five points batched (fewer spills), then summed in order
-      double at[5], decay[5], area[5];
-      for (int q = 0; q < 5; ++q) at[q] = (mid + half * X[q]) / ay;
-      for (int q = 0; q < 5; ++q) decay[q] = pag_decay(at[q]);
-      for (int q = 0; q < 5; ++q) area[q] = pag_area(at[q]);
-      for (int q = 0; q < 5; ++q) {
-        const double f = (at[q] <= 1.0) ? fy * at[q] * std::sqrt(at[q])
-                                        : scale * (pag_pressure(decay[q]) * area[q]);
-        sum += W[q] * f;
-      }
-    }
-    return 0.5 * h * sum;
+    const double hertz = 0.4 * kf_ * rstar * rstar * ay;
+    const double plastic = (p.at < alpha0_)
+        ? pag_work_power(p.at, p.area, p.decay) - work_at_yield_
+        : work_power_to_switch_ + pag_work_line(p.at, p.decay) - work_line_at_switch_;
+    return hertz + sigma_y_ * M_PI * rstar * ay * ay * plastic;
+  }
+
+  // a primitive of (C1 - (C1 - p0) e^{-C2 (u - 1)}) u^C3: with s = C3 + 1,
+  // C1 u^s / s - (C1 - p0) e^{C2} C2^-s gamma(s, C2 u), and e^{C2} C2^-s gamma(s, C2 u) =
+  // u^s e^{-C2 (u - 1)} pag_series(C2 u); u_c3 = u^C3, decay = e^{-C2 (u - 1)}
+  double pag_work_power(double u, double u_c3, double decay) const
+  {
+    const double us = u * u_c3;
+    return Pag::C1 * us / (Pag::C3 + 1.0) - (Pag::C1 - p0_) * us * decay * pag_series(Pag::C2 * u);
+  }
+
+  // a primitive of (C1 - (C1 - p0) e^{-C2 (u - 1)}) (C4 u - c5), elementary
+  double pag_work_line(double u, double decay) const
+  {
+    const double line = Pag::C1 * (0.5 * Pag::C4 * u * u - c5_ * u);
+    return line + (Pag::C1 - p0_) * decay * ((Pag::C4 * u - c5_) / Pag::C2 +
+                                             Pag::C4 / (Pag::C2 * Pag::C2));
+  }
+
+  // sum_n x^n / (s (s+1) ... (s+n)), s = C3 + 1 (gamma(s, x) = x^s e^-x times this), for
+  // 0 <= x < C2 alpha0 (< 19): Horner on the terms PagSeries says x's bin needs
+  static double pag_series(double x)
+  {
+    const int bin = static_cast<int>(x * PagSeries::BINS_PER_UNIT);
+    const int last = PAG_SERIES.last[bin < PagSeries::NBIN ? bin : PagSeries::NBIN - 1];
+    double sum = PAG_SERIES.c[last];
+    for (int n = last - 1; n >= 0; --n) sum = sum * x + PAG_SERIES.c[n];
+    return sum;
   }
 
   Model model_ = Model::HERTZ;
@@ -367,6 +471,8 @@ class ContactLaw {
   double p0_ = Pag::P0_PRINTED, alpha0_ = Pag::ALPHA0, c5_ = Pag::C5;
   double c7c6_ = Pag::C7_MINUS_C6_PRINTED;
   double thornton_p_ = 0.0;
+  // pag_work's constants (set by the constructor)
+  double work_at_yield_ = 0.0, work_power_to_switch_ = 0.0, work_line_at_switch_ = 0.0;
 };
 
 }    // namespace GranWave

@@ -63,8 +63,11 @@ namespace Record {
      force is the contact force; energy, if given, the elastic energy.
   ----------------------------------------------------------------------- */
 
-  inline bool advance(const ContactLaw &law, double rstar, double alpha, double *rec,
-                      double &force, double *energy = nullptr)
+  // always inlined: called out of line, from PairGranEP::compute, the dense plastic
+  // benchmark took 7 % more instructions (docs/performance.md)
+  [[gnu::always_inline]] inline bool advance(const ContactLaw &law, double rstar, double alpha,
+                                             double *rec, double &force,
+                                             double *energy = nullptr)
   {
     Branch b;
     bool changed = false;
@@ -72,9 +75,8 @@ namespace Record {
       if (law.trapezoid()) {    // needs the new force first
         b = law.branch(rstar, alpha);
         rec[WORK] += law.trapezoid_work(rstar, rec[ALPHA_MAX], rec[F_MAX], alpha, b.f_max);
-      } else {
-        rec[WORK] += law.loading_work(rstar, rec[ALPHA_MAX], alpha);
-        b = law.branch(rstar, alpha);
+      } else {    // the loading curve's integral to alpha, a function of alpha alone
+        b = law.branch(rstar, alpha, &rec[WORK]);
       }
       rec[ALPHA_MAX] = b.alpha_max;
       rec[F_MAX] = b.f_max;

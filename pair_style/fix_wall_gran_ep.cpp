@@ -40,9 +40,9 @@ enum WallField { W_DIM = 0, W_SIDE, W_COORD, W_RIGID, W_E, W_NU, W_SIGMA_Y, NWAL
 
 FixWallGranEP::FixWallGranEP(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dim(0), side(1), coord(0.0), rigid(1), e_wall(0.0), nu_wall(0.0),
-    sigma_y_wall(0.0), state(nullptr), f_last(nullptr), peak(nullptr), force_here(0.0),
-    elastic_here(0.0), touching_here(0), omega_max(0.0), totals{0.0, 0.0, 0.0, 0.0, 0.0},
-    forces_done(0), reduced_at(-1), near_valid(0)
+    sigma_y_wall(0.0), near_valid(0), state(nullptr), f_last(nullptr), peak(nullptr),
+    force_here(0.0), elastic_here(0.0), touching_here(0), omega_max(0.0),
+    totals{0.0, 0.0, 0.0, 0.0, 0.0}, forces_done(0), reduced_at(-1)
 {
   parse_wall(narg, arg);
 

@@ -11,13 +11,18 @@ Tolerances
     order of operations: a few tens of roundings (1.1e-16 each) plus ``exp``/``pow`` (<= 1 ulp)
     stay below 1e-14. 1e-12 leaves a margin of 100 and is still 1e9 times finer than the
     smallest defect measured here (the 3.1e-3 force jump at yield).
-``RTOL_GAUSS``
-    The law integrates plastic loading with 5-point Gauss-Legendre on panels of at most
-    1 alpha_y. On the first panel [1, 2] alpha_y the integrand alpha^1.14 has its branch point
-    at alpha = 0, three half-widths from the panel's centre; the Bernstein-ellipse parameter is
-    rho = 3 + sqrt(8) = 5.83 and the error decays like rho^-10 = 2e-8 times a small constant.
-    Measured worst case over [0, 1000] alpha_y: 2.4e-12 relative (it was 4.4e-8 with panels of
-    4 alpha_y). 1e-10 bounds it; a wrong constant changes the work by >= 1e-3 relative.
+``RTOL_WORK``
+    The law's loading work is a closed form (the PAG plastic curve through the incomplete
+    gamma function), exact to a few 1e-16; the reference here is quad of the loading force,
+    which meets ``EPSREL_QUAD`` and asserts an error estimate below 10 times that. 1e-11
+    bounds the reference's error; a wrong constant changes the work by >= 1e-3 relative.
+``RTOL_EQ31``
+    The corrected Eq. 31 (docs/paper_discrepancies.md, item 7) against ``loading_work()``: two
+    closed forms of the same integral in double precision, the reference through scipy's
+    incomplete gamma. Its term dp e^c2 c2^-s (Gamma(s, c2) - Gamma(s, c2 t)) multiplies
+    gammas of size ~1 by ~200, so rounding leaves ~2e-14 F_y alpha_y absolute near yield
+    (measured worst 3.0e-14 on 550 points to 1000 alpha_y). 2e-13 of (1 + |E~|) bounds it; a
+    term dropped or a constant changed moves E~ by >= 1e-3.
 ``EPSREL_QUAD``
     Requested relative accuracy of :func:`scipy.integrate.quad` (smooth pieces, kinks passed
     as break points): 1e-12, far below every tolerance it is compared with.
@@ -32,6 +37,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 from scipy.integrate import quad
+from scipy.special import gamma, gammaincc
 
 from granwave.core.law import ContactLaw
 
@@ -49,7 +55,8 @@ RSTAR_UNEQUAL = R_SMALL * R_LARGE / (R_SMALL + R_LARGE)  # Eq. 1
 RSTARS = [RSTAR_EQUAL, RSTAR_UNEQUAL]
 
 RTOL_CLOSED = 1e-12
-RTOL_GAUSS = 1e-10
+RTOL_WORK = 1e-11
+RTOL_EQ31 = 2e-13
 EPSREL_QUAD = 1e-12
 
 # continuous-form constants, derived here from their definitions
@@ -515,8 +522,8 @@ def test_loading_work_is_integral_of_loading_force(
     ay = law.alpha_y(rstar)
     expected = loading_integral(law, rstar, xa * ay, xb * ay)
     got = law.loading_work(rstar, xa * ay, xb * ay)
-    # Gauss-Legendre for PAG (see RTOL_GAUSS); Hertz and Thornton are closed forms
-    rtol = RTOL_GAUSS if law.model == "pag" and xb > 1.0 else RTOL_CLOSED
+    # the reference is quad (see RTOL_WORK); below yield both are 2/5 F alpha
+    rtol = RTOL_WORK if xb > 1.0 else RTOL_CLOSED
     assert got == pytest.approx(expected, rel=rtol)
 
 
@@ -547,8 +554,51 @@ def test_dissipation_is_loading_work_minus_branch_energy(
     b = law.branch(rstar, am)
     stored = integrate(law_force(law, rstar, am), b.alpha_r / ay, x_max, []) * fy * ay
     got = scalar(law.dissipation(rstar, am))
-    # the Gauss error of the work (RTOL_GAUSS of the work) carries over to the difference
-    assert got == pytest.approx(work - stored, abs=RTOL_GAUSS * work)
+    # quad's error on the work (RTOL_WORK of it) carries over to the difference
+    assert got == pytest.approx(work - stored, abs=RTOL_WORK * work)
+
+
+def eq31_loading_work(form: str, x: float) -> float:
+    """The loading part of the corrected Eq. 31: int_0^x F~ dx~ in units of F_y alpha_y.
+
+    Written from docs/paper_discrepancies.md (item 7) with scipy's incomplete gamma function.
+    """
+    c1, c2, c3, c4 = 2.48, 0.098, 1.14, 2.37
+    p0, alpha0, c5 = (1.07, 177.6, 59.96) if form == "printed" else (
+        2.0 * 1.60 / 3.0, ALPHA0_CONT, C5_CONT)
+    if x <= 1.0:
+        return 0.4 * x**2.5
+    k = 3.0 / (2.0 * 1.60)  # sigma_y A_y / F_y
+    dp, s = c1 - p0, c3 + 1.0
+
+    def upper_gamma(z: float) -> float:
+        return float(gammaincc(s, z) * gamma(s))
+
+    t = min(x, alpha0)
+    work = 0.4 + k * (c1 * (t**s - 1.0) / s
+                      - dp * math.exp(c2) * c2**-s * (upper_gamma(c2) - upper_gamma(c2 * t)))
+    if x >= alpha0:
+        def g(u: float) -> float:
+            return math.exp(-c2 * (u - 1.0)) * (c2 * (c4 * u - c5) + c4)
+
+        work += k * (c1 * ((c4 * x - c5) ** 2 - (c4 * alpha0 - c5) ** 2) / (2.0 * c4)
+                     + dp / c2**2 * (g(x) - g(alpha0)))
+    return work
+
+
+@pytest.mark.parametrize("form", FORMS)
+def test_loading_work_is_corrected_eq31(form: str) -> None:
+    """loading_work equals the corrected Eq. 31's loading part from yield to 1000 alpha_y."""
+    law = pag(form)
+    rstar = RSTAR_EQUAL
+    ay, fy = law.alpha_y(rstar), law.force_y(rstar)
+    x0 = law.area_switch()
+    xs = [0.5, 1.0, 1.0 + 1e-9, 1.001, 1.05, 1.5, 2.0, 5.0, 10.0, 30.0, 100.0,
+          x0 * (1 - 1e-9), x0 * (1 + 1e-9), 250.0, 1000.0]
+    for x in xs:
+        expected = eq31_loading_work(form, x)
+        got = law.loading_work(rstar, 0.0, x * ay) / (fy * ay)
+        assert got == pytest.approx(expected, abs=RTOL_EQ31 * (1.0 + abs(expected))), x
 
 
 # ---------------------------------------------------------------------------------------------
@@ -731,9 +781,9 @@ def test_printed_negative_dissipation_just_above_yield() -> None:
     # the 1e-9 offset from yield moves the cycle by ~1e-9 F_y alpha_y
     assert d[0] == pytest.approx(limit, abs=1e-8)
     assert d[1] < 0.0 < d[2]
-    # Gauss error of a work of ~0.5 F_y alpha_y: RTOL_GAUSS * 0.5
-    assert d[1] == pytest.approx(printed_cycle_dissipation(1.05), abs=RTOL_GAUSS)
-    assert d[2] == pytest.approx(printed_cycle_dissipation(1.1), abs=RTOL_GAUSS)
+    # quad's error on a work of ~0.5 F_y alpha_y: RTOL_WORK * 0.5
+    assert d[1] == pytest.approx(printed_cycle_dissipation(1.05), abs=RTOL_WORK)
+    assert d[2] == pytest.approx(printed_cycle_dissipation(1.1), abs=RTOL_WORK)
 
 
 def test_continuous_has_no_jump() -> None:
@@ -767,8 +817,7 @@ def test_continuous_dissipation_nonnegative_and_monotone() -> None:
     # Hertz part: W - U of two closed forms of size <= 0.4, rounding a few 1e-17
     assert np.all(np.abs(d[:2]) <= 1e-15)
     # above yield, exact comparisons: increments between grid points (>= 3e-11 near yield,
-    # ~0.3 per step later) exceed the jumps of the Gauss error at panel changes (~2e-7 where
-    # D ~ 10, see RTOL_GAUSS)
+    # ~0.3 per step later) exceed the rounding of the closed form (~1e-15 of D)
     assert np.all(d[2:] > 0.0)
     assert np.all(np.diff(d[2:]) >= 0.0)
 
