@@ -133,6 +133,10 @@ void PairGranEP::compute(int eflag, int vflag)
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
 
+    // the neighbours that touch i, in list order: most are apart (a wave's chain, a packing
+    // ahead of its front), and a loop that only filters them stays tight
+    if (jnum > static_cast<int>(touching.size())) touching.resize(jnum);
+    int ntouch = 0;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double delx = xtmp - x[j][0];
@@ -140,9 +144,14 @@ void PairGranEP::compute(int eflag, int vflag)
       const double delz = ztmp - x[j][2];
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double radsum = radi + radius[j];
+      // apart: no force, records stay as they are
+      if (rsq < radsum * radsum) touching[ntouch++] = {j, delx, dely, delz, rsq, radsum};
+    }
 
-      if (rsq >= radsum * radsum) continue;    // apart: no force, records stay as they are
-
+    for (int t = 0; t < ntouch; t++) {
+      const Touching &c = touching[t];
+      const int j = c.j;
+      const double delx = c.delx, dely = c.dely, delz = c.delz, rsq = c.rsq, radsum = c.radsum;
       const int jtype = type[j];
       const ContactLaw &law = laws[itype][jtype];
       const double r = std::sqrt(rsq);
@@ -836,7 +845,8 @@ void *PairGranEP::extract(const char *str, int &dim)
 double PairGranEP::memory_usage()
 {
   const double n = atom->ntypes + 1;
-  return n * n * (5.0 * sizeof(double) + 2.0 * sizeof(int) + sizeof(ContactLaw));
+  return n * n * (5.0 * sizeof(double) + 2.0 * sizeof(int) + sizeof(ContactLaw)) +
+      static_cast<double>(touching.capacity() * sizeof(Touching));
 }
 
 /* ----------------------------------------------------------------------

@@ -52,6 +52,13 @@ class PairGranEP : public Pair {
   int max_contacts;
   double warn_overlap, max_overlap;    // thresholds on alpha/R*
 
+  // compute(): the neighbours of one atom that touch it, with their separation
+  struct Touching {
+    int j;
+    double delx, dely, delz, rsq, radsum;
+  };
+  std::vector<Touching> touching;
+
   FixGranEPHistory *history;    // nullptr when every type pair is hertz
   int created_history;          // 1 once this pair style has created its history fix
   int warned_overlap, warned_mixing, warned_timestep;
