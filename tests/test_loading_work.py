@@ -51,7 +51,7 @@ def test_trapezoid_closes_the_chain_balance(tmp_path: Path) -> None:
     work = gauss["v_work"][1:]
     closure = {name: float(np.max(np.abs(run["v_balance"][1:]) / work))
                for name, run in (("gauss", gauss), ("trapezoid", trapezoid))}
-    # measured 1.54e-6 (gauss: the 5-point integral is exact, Verlet's work is not) and
+    # measured 1.54e-6 (gauss: the closed-form integral is exact, Verlet's work is not) and
     # 3.1e-8 (trapezoid: Verlet's kinetic energy change over a step is the trapezoid of the
     # force over the step, up to a term that telescopes), a factor 49
     assert closure["trapezoid"] < closure["gauss"] / 10, closure

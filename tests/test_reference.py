@@ -65,8 +65,8 @@ def test_two_bead_restitution_matches_quadrature(pag_form: str, speed: float) ->
     assert ref.alpha[-1, 0] < law.branch(rstar, alpha_max).alpha_r
     e = (ref.v[-1, 1] - ref.v[-1, 0]) / speed
     assert 0.4 < e < 0.75              # plastic: well below 1
-    # measured agreement 2e-11 (alpha_max 1e-11) at rtol 1e-12; the loading work's Gauss
-    # quadrature is good to 2e-12
+    # measured agreement 2e-11 (alpha_max 1e-11) at rtol 1e-12; the loading work is a
+    # closed form, good to 1e-15
     assert e == pytest.approx(e_quadrature, rel=1e-9)
     assert ref.alpha_max[-1, 0] == pytest.approx(alpha_max, rel=1e-9)
     # exactly one turning point, recorded as a step: alpha_max is the largest overlap seen

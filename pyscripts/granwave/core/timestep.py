@@ -341,12 +341,19 @@ def expected_error(load: ImpactLoad, dt: float,
     return pulse + error_scale(load.contacts) * contact
 
 
+# how closely a given dt must match the rule's step for a target_error (resolve_timestep): the
+# step's last bits follow the law's (its loading work, through a root find), and 1e-9 is far
+# below any difference the rule's accuracy could tell apart
+AGREEMENT = 1e-9
+
+
 def resolve_timestep(dt: float | None, target_error: float | None,
                      load: Callable[[], ImpactLoad], t_end: float | None = None) -> float:
     """The time step of a scene: ``dt``, the rule's step for ``target_error``, or the default.
 
-    Both may be given only if they agree (the rule's step is reproducible, so a scene stored
-    with both is read back unchanged); ``load`` is called only for a ``target_error``.
+    Both may be given only if they agree to :data:`AGREEMENT` relative, and then ``dt`` is
+    the step: a scene stored with both is read back unchanged, also by a build whose law
+    moves the rule's step in its last bits; ``load`` is called only for a ``target_error``.
 
     Raises
     ------
@@ -367,7 +374,9 @@ def _resolved(dt: float | None, target_error: float | None,
     if target_error is None:
         return DEFAULT_TIMESTEP if dt is None else dt
     suggested = suggest_timestep(load(), target_error)
-    if dt is not None and dt != suggested:
+    if dt is None:
+        return suggested
+    if not math.isclose(dt, suggested, rel_tol=AGREEMENT, abs_tol=0.0):
         raise ValueError(f"contradictory time step: dt = {dt} s, but target_error = "
                          f"{target_error} asks for dt = {suggested} s; give one of them")
-    return suggested
+    return dt
