@@ -408,8 +408,8 @@ def _parser() -> argparse.ArgumentParser:
                                    "(every constant beside the paper's value) and "
                                    "OUT/figures/*.png (Figs. 2, 7, 11-16). The full version "
                                    "runs 10 chains of 800 beads for 16 ms and one elastic "
-                                   "chain (on two cores about 8 minutes at 5 ns, 3 minutes "
-                                   "with --target-error 1e-3, 1.2 with --adaptive); --quick "
+                                   "chain (on two cores about 8 minutes at 5 ns, 2.5 minutes "
+                                   "with --target-error 1e-3, 1 with --adaptive); --quick "
                                    "runs 5 small chains in seconds. Runs already stored are "
                                    "reused.")
     p.add_argument("--out", type=Path, required=True, help="output directory")
