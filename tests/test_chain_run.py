@@ -110,11 +110,14 @@ def test_target_error_picks_the_time_step() -> None:
     assert ChainScene.from_dict(scene.to_dict()) == scene
     with pytest.raises(ValueError, match="contradictory time step"):
         ChainScene(target_error=1e-3, dt=5e-9)
-    # a step stored by a build whose rule gave it a few ulp apart is read back as stored
-    stored = math.nextafter(math.nextafter(scene.dt, 1.0), 1.0)
+    # the rule's step has 9 significant digits, so bits below them cannot move it
+    assert float(f"{scene.dt:.9g}") == scene.dt
+    # a step stored by a build whose rule gave it unrounded (or a few ulp apart) is read back
+    # as stored; one 1e-6 apart is another step
+    stored = math.nextafter(math.nextafter(scene.dt * (1 + 5e-9), 1.0), 1.0)
     assert ChainScene(target_error=1e-3, dt=stored).dt == stored
     with pytest.raises(ValueError, match="contradictory time step"):
-        ChainScene(target_error=1e-3, dt=scene.dt * (1 + 1e-8))
+        ChainScene(target_error=1e-3, dt=scene.dt * (1 + 1e-6))
     with pytest.raises(ValueError, match="target_error must be in"):
         ChainScene(target_error=2.0)
 

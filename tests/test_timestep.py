@@ -19,10 +19,12 @@ from granwave.core.law import ContactLaw
 from granwave.core.material import Material
 from granwave.core.peaks import compared, history_alpha_max
 from granwave.core.timestep import (
+    STEP_DIGITS,
     contact_stiffness,
     contact_time,
     expected_error,
     expected_peak_force,
+    floor_significant,
     suggest_timestep,
 )
 from tests.conftest import BRASS
@@ -107,13 +109,39 @@ def test_refit_constants() -> None:
     assert not ChainScene(P=20e3, T=10e-6, pag_form="continuous").impact_load().crosses_jump
 
 
+def test_step_is_floored_to_its_digits() -> None:
+    """floor_significant: a decimal of that many digits, at or below x, the same for every x
+    up to the next such decimal (so the rule's step ignores bits below its 9 digits)."""
+    assert floor_significant(2.3431097681347513e-08, 9) == 2.34310976e-08
+    assert floor_significant(2.3431097681347507e-08, 9) == 2.34310976e-08
+    assert floor_significant(9.99999999999e-9, 3) == 9.99e-9
+    assert floor_significant(1.0, 9) == 1.0
+    x = 3.4767553454884185e-08
+    for k in range(-3, 4):    # ulp neighbours
+        y = x
+        for _ in range(abs(k)):
+            y = math.nextafter(y, math.copysign(math.inf, k))
+        assert floor_significant(y, 9) == 3.47675534e-08
+    rng = np.random.default_rng(7)
+    for v in 10.0 ** rng.uniform(-12, -6, 200):
+        f = floor_significant(float(v), STEP_DIGITS)
+        assert f <= v * (1 + 1e-16) and v - f < 10.0 ** (math.floor(math.log10(v)) - 8)
+        assert float(f"{f:.9g}") == f
+    for bad in (0.0, -1e-9, math.inf, math.nan):
+        with pytest.raises(ValueError, match="positive and finite"):
+            floor_significant(bad, 9)
+    with pytest.raises(ValueError, match="digits must be"):
+        floor_significant(1e-9, 0)
+
+
 def test_expected_error_is_the_rules_bound() -> None:
     """expected_error is the model the rule keeps each term of at or below the target."""
     for scene in (ChainScene(P=500e3, T=0.2e-6), ChainScene(P=20e3, T=10e-6)):
         load = scene.impact_load()
         dt = suggest_timestep(load, 1e-3)
-        # one term at the target, the other (if any) below it
-        assert 1e-3 * (1 - 1e-9) <= expected_error(load, dt) <= 2e-3
+        # one term at the target, the other (if any) below it; the step's floor to
+        # STEP_DIGITS digits lowers dt by < 1e-8 relative, so the error by < 2e-8
+        assert 1e-3 * (1 - 3e-8) <= expected_error(load, dt) <= 2e-3
         assert expected_error(load, 2 * dt) > expected_error(load, dt)
     with pytest.raises(ValueError):
         expected_error(load, 0.0)

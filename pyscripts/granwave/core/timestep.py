@@ -50,6 +50,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from decimal import ROUND_FLOOR, Decimal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -79,6 +80,10 @@ DEFAULT_TIMESTEP = 5e-9
 # never more than this fraction of T or t_c, whatever the target
 MAX_FRACTION_T = 0.25
 MAX_FRACTION_TC = 0.5
+# the rule's step is floored to this many significant digits: unrounded, its last bits
+# follow those of the law's loading work and of scipy's root finder (expected_peak_force),
+# and every result at an automatic step with them (docs/accuracy.md, "The rule")
+STEP_DIGITS = 9
 
 
 @dataclass(frozen=True)
@@ -294,7 +299,8 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
     :attr:`ImpactLoad.crosses_jump`, the ``A`` term (and the T/4 cap) only for a pulse and
     ``A > 0`` (``A`` is 0: with exact impulses the pulse does not limit the step),
     with ``t_c`` from :func:`contact_time` at the expected peak force
-    (:func:`expected_peak_force`; see the module docstring).
+    (:func:`expected_peak_force`; see the module docstring), floored to
+    :data:`STEP_DIGITS` significant digits (:func:`floor_significant`).
 
     Parameters
     ----------
@@ -321,7 +327,32 @@ def suggest_timestep(load: ImpactLoad, target_error: float = 1e-3,
         steps.append(min(math.sqrt(target_error / a), MAX_FRACTION_T) * load.T)
     if c > 0 and load.crosses_jump:
         steps.append(min(target_error / c, MAX_FRACTION_TC) * tc)
-    return min(steps)
+    return floor_significant(min(steps), STEP_DIGITS)
+
+
+def floor_significant(x: float, digits: int) -> float:
+    """``x > 0`` floored to ``digits`` significant decimal digits (the nearest double to that).
+
+    Parameters
+    ----------
+    x : float
+        A positive finite number.
+    digits : int
+        Significant digits kept, >= 1.
+
+    Returns
+    -------
+    float
+        The double nearest the decimal ``x`` is floored to: the same for every ``x`` between
+        two such decimals, so bits below them cannot change it.
+    """
+    if not (math.isfinite(x) and x > 0):
+        raise ValueError(f"x must be positive and finite, got {x}")
+    if digits < 1:
+        raise ValueError(f"digits must be >= 1, got {digits}")
+    exact = Decimal(x)
+    quantum = Decimal(1).scaleb(exact.adjusted() - digits + 1)
+    return float(exact.quantize(quantum, rounding=ROUND_FLOOR))
 
 
 def expected_error(load: ImpactLoad, dt: float,
@@ -341,10 +372,10 @@ def expected_error(load: ImpactLoad, dt: float,
     return pulse + error_scale(load.contacts) * contact
 
 
-# how closely a given dt must match the rule's step for a target_error (resolve_timestep): the
-# step's last bits follow the law's (its loading work, through a root find), and 1e-9 is far
-# below any difference the rule's accuracy could tell apart
-AGREEMENT = 1e-9
+# how closely a given dt must match the rule's step for a target_error (resolve_timestep):
+# scenes stored before the step was floored to STEP_DIGITS hold its unrounded value, within
+# 1e-8 of today's; 1e-7 is far below any difference the rule's accuracy could tell apart
+AGREEMENT = 1e-7
 
 
 def resolve_timestep(dt: float | None, target_error: float | None,
@@ -352,8 +383,9 @@ def resolve_timestep(dt: float | None, target_error: float | None,
     """The time step of a scene: ``dt``, the rule's step for ``target_error``, or the default.
 
     Both may be given only if they agree to :data:`AGREEMENT` relative, and then ``dt`` is
-    the step: a scene stored with both is read back unchanged, also by a build whose law
-    moves the rule's step in its last bits; ``load`` is called only for a ``target_error``.
+    the step: a scene stored with both is read back unchanged, also one stored before the
+    rule's step was floored to :data:`STEP_DIGITS` digits; ``load`` is called only for a
+    ``target_error``.
 
     Raises
     ------
