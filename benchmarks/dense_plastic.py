@@ -67,6 +67,7 @@ from cost_per_atom_step import (
     sha256_prefix,
 )
 
+from granwave.core.logs import parse_thermo
 from granwave.core.plugin import PLUGIN_NAME, input_path, library_path, mpi_library
 
 INPUTS = Path(__file__).resolve().parent / "inputs"
@@ -231,19 +232,14 @@ def thermo_agreement(ref: str, runs: Sequence[str]) -> str:
     """
     if all(r == ref for r in runs):
         return "identical in every round"
-
-    def table(block: str) -> tuple[list[str], list[list[float]]]:
-        lines = [ln.split() for ln in block.strip().splitlines()]
-        return lines[0], [[float(v) for v in ln] for ln in lines[1:]]
-
-    head, base = table(ref)
-    worst = dict.fromkeys(head, 0.0)
+    base = parse_thermo(ref)
+    worst = dict.fromkeys(base, 0.0)
     for run in runs:
-        h, rows = table(run)
-        if h != head or len(rows) != len(base):
+        cols = parse_thermo(run)
+        if list(cols) != list(base) or any(len(cols[n]) != len(base[n]) for n in base):
             return "DIFFERS"
-        for row, brow in zip(rows, base, strict=True):
-            for name, v, b in zip(head, row, brow, strict=True):
+        for name, column in cols.items():
+            for v, b in zip(column, base[name], strict=True):
                 if v != b:
                     worst[name] = max(worst[name], abs(v - b) / max(abs(b), 1e-300))
     equal = [n for n, w in worst.items() if w == 0.0]
