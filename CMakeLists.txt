@@ -44,6 +44,7 @@ set(GRANWAVE_LAW_SOURCES
   pair_style/deposition.cpp
   pair_style/jamming.cpp)
 set(GRANWAVE_HEADERS
+  pair_style/branch_power.h
   pair_style/contact_law.h
   pair_style/contact_record.h
   pair_style/pair_gran_ep.h

@@ -24,6 +24,8 @@
 #include <iterator>
 #include <string>
 
+#include "branch_power.h"
+
 namespace GranWave {
 
 enum class Model : int { PAG = 0, THORNTON = 1, HERTZ = 2 };
@@ -105,6 +107,9 @@ namespace Pag {
   constexpr double P0_CONTINUOUS = 2.0 * PY_OVER_SIGMAY / 3.0;
   constexpr double N_HERTZ = 1.5;
 }    // namespace Pag
+
+// (s)^N_UNLOAD of the printed branches, the law's most frequent power (branch_power.h)
+inline constexpr BranchPower UNLOAD_POWER{Pag::N_UNLOAD};
 
 /* ----------------------------------------------------------------------
    coefficients of the series that integrates the PAG plastic curve
@@ -379,10 +384,11 @@ class ContactLaw {
     return work - branch_capacity(b);
   }
 
-  // x^y for x in [0, 1]; sqrt for the Hertz exponent that recurs
+  // x^y for x in [0, 1]; sqrt for the Hertz exponent, a table for the printed branches'
   static double power(double x, double y)
   {
     if (y == 1.5) return x * std::sqrt(x);
+    if (y == UNLOAD_POWER.exponent()) return UNLOAD_POWER(x);
     return std::pow(x, y);
   }
 

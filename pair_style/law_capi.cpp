@@ -94,6 +94,12 @@ void gw_dissipation(const gw_law *p, double rstar, int n, const double *alpha_ma
     out[k] = alpha_max[k] > 0.0 ? law.dissipation(rstar, alpha_max[k]) : 0.0;
 }
 
+// x^n as the branches take it (ContactLaw::power: a table for n = 1.35, branch_power.h)
+void gw_branch_power(int n, const double *x, double y, double *out)
+{
+  for (int k = 0; k < n; k++) out[k] = ContactLaw::power(x[k], y);
+}
+
 /* ----------------------------------------------------------------------
    names of models and options, in the order of their indices in gw_law
    (contact_law.h, the lists pair gran/ep parses); nullptr out of range

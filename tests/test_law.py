@@ -30,6 +30,7 @@ Tolerances
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections.abc import Callable
 
@@ -911,3 +912,49 @@ def test_effective_modulus_is_the_pair_styles() -> None:
     two = 1.0 / ((1.0 - 0.30**2) / 115e9 + (1.0 - 0.29**2) / 210e9)
     assert effective_modulus(115e9, 0.30, 210e9, 0.29) == pytest.approx(two, rel=1e-15)
     assert effective_modulus(210e9, 0.29, 115e9, 0.30) == pytest.approx(two, rel=1e-15)
+
+
+def branch_power(x: NDArray[np.float64], y: float) -> NDArray[np.float64]:
+    """x^y as the law's branches take it (``ContactLaw::power``, through the C API)."""
+    from granwave.core.law import library  # noqa: PLC0415
+
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    out = np.empty_like(x)
+    pointer = ctypes.POINTER(ctypes.c_double)
+    library().gw_branch_power(x.size, x.ctypes.data_as(pointer), y, out.ctypes.data_as(pointer))
+    return out
+
+
+def test_printed_branch_power_is_within_one_ulp() -> None:
+    """The printed branches' (s)^1.35 (a table, branch_power.h) against long double ``powl``.
+
+    Its bound is 1 ulp: the table entry is rounded once (0.5 ulp) and so is the final add
+    (0.5 ulp); the series left out and the rounding of t Q(t) (<= 0.0053) add < 1e-18. The
+    long double reference is good to ~1e-19 relative, 1e-3 ulp, so 1.01 ulp is the bound.
+    x covers every octave of the table uniformly in log x, its edges and each bin's start,
+    and the values outside it (std::pow) must equal libm's.
+    """
+    rng = np.random.default_rng(7)
+    bins = 1.0 + np.arange(256) / 256.0
+    x = np.concatenate([
+        rng.uniform(0.0, 1.0, 50_000),
+        2.0 ** rng.uniform(-32.0, 0.0, 50_000),
+        bins * 2.0 ** -rng.integers(1, 33, 256),     # c_j, where t = 0
+        np.nextafter(bins * 2.0 ** -rng.integers(1, 33, 256), 0.0),   # a bin's last value
+        [2.0**-32, 0.5, np.nextafter(1.0, 0.0)],
+    ])
+    got = branch_power(x, 1.35)
+    exact = x.astype(np.longdouble) ** np.longdouble(1.35)
+    ulp = np.spacing(exact.astype(np.float64))
+    worst = float(np.max(np.abs(got.astype(np.longdouble) - exact) / ulp))
+    assert worst <= 1.01, f"(s)^1.35 off by {worst:.3f} ulp"
+    # exactly 1 at s = 1 (the branch meets the loading curve at alpha_max without a step)
+    assert branch_power(np.array([1.0]), 1.35)[0] == 1.0
+    # outside the table's [2^-32, 1]: libm's pow, bit for bit, and NaN stays NaN
+    outside = np.array([0.0, 5e-324, 1e-300, np.nextafter(2.0**-32, 0.0), 1.5, 2.0])
+    np.testing.assert_array_equal(branch_power(outside, 1.35), outside**1.35)
+    assert np.isnan(branch_power(np.array([np.nan]), 1.35)[0])
+    # other exponents (the continuous form's) are libm's pow, and 3/2 is s sqrt(s)
+    s = rng.uniform(0.0, 1.0, 1000)
+    np.testing.assert_array_equal(branch_power(s, 1.4), s**1.4)
+    np.testing.assert_array_equal(branch_power(s, 1.5), s * np.sqrt(s))

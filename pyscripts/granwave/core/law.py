@@ -63,6 +63,7 @@ def library() -> ctypes.CDLL:
     lib.gw_loading_work.argtypes = [_LP, ctypes.c_double, ctypes.c_double, ctypes.c_double]
     lib.gw_loading_work.restype = ctypes.c_double
     lib.gw_dissipation.argtypes = [_LP, ctypes.c_double, ctypes.c_int, _DP, _DP]
+    lib.gw_branch_power.argtypes = [ctypes.c_int, _DP, ctypes.c_double, _DP]
     lib.gw_effective_modulus.argtypes = [ctypes.c_double] * 4
     lib.gw_effective_modulus.restype = ctypes.c_double
     lib.gw_min_pulse_steps.restype = ctypes.c_double
