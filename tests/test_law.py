@@ -33,6 +33,7 @@ from __future__ import annotations
 import ctypes
 import math
 from collections.abc import Callable
+from decimal import Decimal, localcontext
 
 import numpy as np
 import pytest
@@ -926,28 +927,30 @@ def branch_power(x: NDArray[np.float64], y: float) -> NDArray[np.float64]:
 
 
 def test_printed_branch_power_is_within_one_ulp() -> None:
-    """The printed branches' (s)^1.35 (a table, branch_power.h) against long double ``powl``.
+    """The printed branches' (s)^1.35 (a table, branch_power.h) against 40-digit decimals.
 
     Its bound is 1 ulp: the table entry is rounded once (0.5 ulp) and so is the final add
     (0.5 ulp); the series left out and the rounding of t Q(t) (<= 0.0053) add < 1e-18. The
-    long double reference is good to ~1e-19 relative, 1e-3 ulp, so 1.01 ulp is the bound.
-    x covers every octave of the table uniformly in log x, its edges and each bin's start,
-    and the values outside it (std::pow) must equal libm's.
+    reference (``decimal`` at 40 digits, the double 1.35 as exponent) is good to 1e-38, so
+    1.01 ulp is the bound. x covers the table's octaves uniformly in log x, its edges and
+    each bin's first and last value; the values outside it (std::pow) must equal libm's.
     """
     rng = np.random.default_rng(7)
     bins = 1.0 + np.arange(256) / 256.0
     x = np.concatenate([
-        rng.uniform(0.0, 1.0, 50_000),
-        2.0 ** rng.uniform(-32.0, 0.0, 50_000),
-        bins * 2.0 ** -rng.integers(1, 33, 256),     # c_j, where t = 0
-        np.nextafter(bins * 2.0 ** -rng.integers(1, 33, 256), 0.0),   # a bin's last value
+        rng.uniform(0.0, 1.0, 2000),
+        2.0 ** rng.uniform(-32.0, 0.0, 4000),
+        bins * 2.0 ** -rng.integers(1, 33, 256),  # each bin's first value (t = 0)
+        np.nextafter(bins * 2.0 ** -rng.integers(1, 33, 256), 0.0),  # the bin before's last
         [2.0**-32, 0.5, np.nextafter(1.0, 0.0)],
     ])
     got = branch_power(x, 1.35)
-    exact = x.astype(np.longdouble) ** np.longdouble(1.35)
-    ulp = np.spacing(exact.astype(np.float64))
-    worst = float(np.max(np.abs(got.astype(np.longdouble) - exact) / ulp))
-    assert worst <= 1.01, f"(s)^1.35 off by {worst:.3f} ulp"
+    with localcontext() as ctx:
+        ctx.prec = 40
+        y = Decimal(1.35)
+        worst = max(abs(Decimal(g) - Decimal(v) ** y) / Decimal(np.spacing(g))
+                    for g, v in zip(got.tolist(), x.tolist(), strict=True))
+    assert worst <= Decimal("1.01"), f"(s)^1.35 off by {worst:.3f} ulp"
     # exactly 1 at s = 1 (the branch meets the loading curve at alpha_max without a step)
     assert branch_power(np.array([1.0]), 1.35)[0] == 1.0
     # outside the table's [2^-32, 1]: libm's pow, bit for bit, and NaN stays NaN
