@@ -30,7 +30,6 @@ Tolerances
 
 from __future__ import annotations
 
-import ctypes
 import math
 from collections.abc import Callable
 from decimal import Decimal, localcontext
@@ -915,17 +914,6 @@ def test_effective_modulus_is_the_pair_styles() -> None:
     assert effective_modulus(210e9, 0.29, 115e9, 0.30) == pytest.approx(two, rel=1e-15)
 
 
-def branch_power(x: NDArray[np.float64], y: float) -> NDArray[np.float64]:
-    """x^y as the law's branches take it (``ContactLaw::power``, through the C API)."""
-    from granwave.core.law import library  # noqa: PLC0415
-
-    x = np.ascontiguousarray(x, dtype=np.float64)
-    out = np.empty_like(x)
-    pointer = ctypes.POINTER(ctypes.c_double)
-    library().gw_branch_power(x.size, x.ctypes.data_as(pointer), y, out.ctypes.data_as(pointer))
-    return out
-
-
 def test_printed_branch_power_is_within_one_ulp() -> None:
     """The printed branches' (s)^1.35 (a table, branch_power.h) against 40-digit decimals.
 
@@ -944,7 +932,7 @@ def test_printed_branch_power_is_within_one_ulp() -> None:
         np.nextafter(bins * 2.0 ** -rng.integers(1, 33, 256), 0.0),  # the bin before's last
         [2.0**-32, 0.5, np.nextafter(1.0, 0.0)],
     ])
-    got = branch_power(x, 1.35)
+    got = ContactLaw.power(x, 1.35)
     with localcontext() as ctx:
         ctx.prec = 40
         y = Decimal(1.35)
@@ -952,12 +940,12 @@ def test_printed_branch_power_is_within_one_ulp() -> None:
                     for g, v in zip(got.tolist(), x.tolist(), strict=True))
     assert worst <= Decimal("1.01"), f"(s)^1.35 off by {worst:.3f} ulp"
     # exactly 1 at s = 1 (the branch meets the loading curve at alpha_max without a step)
-    assert branch_power(np.array([1.0]), 1.35)[0] == 1.0
+    assert ContactLaw.power(np.array([1.0]), 1.35)[0] == 1.0
     # outside the table's [2^-32, 1]: libm's pow, bit for bit, and NaN stays NaN
     outside = np.array([0.0, 5e-324, 1e-300, np.nextafter(2.0**-32, 0.0), 1.5, 2.0])
-    np.testing.assert_array_equal(branch_power(outside, 1.35), outside**1.35)
-    assert np.isnan(branch_power(np.array([np.nan]), 1.35)[0])
+    np.testing.assert_array_equal(ContactLaw.power(outside, 1.35), outside**1.35)
+    assert np.isnan(ContactLaw.power(np.array([np.nan]), 1.35)[0])
     # other exponents (the continuous form's) are libm's pow, and 3/2 is s sqrt(s)
     s = rng.uniform(0.0, 1.0, 1000)
-    np.testing.assert_array_equal(branch_power(s, 1.4), s**1.4)
-    np.testing.assert_array_equal(branch_power(s, 1.5), s * np.sqrt(s))
+    np.testing.assert_array_equal(ContactLaw.power(s, 1.4), s**1.4)
+    np.testing.assert_array_equal(ContactLaw.power(s, 1.5), s * np.sqrt(s))

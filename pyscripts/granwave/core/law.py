@@ -283,3 +283,12 @@ class ContactLaw:
         out = np.empty_like(a)
         library().gw_dissipation(ctypes.byref(self._c), rstar, a.size, _ptr(a), _ptr(out))
         return out
+
+    @staticmethod
+    def power(x: ArrayLike, y: float) -> NDArray[np.float64]:
+        """``x^y`` for ``x`` in (0, 1] as the unloading branches take it (``ContactLaw::power``:
+        a table within 1 ulp for the printed exponent 1.35, ``x sqrt(x)`` for 3/2, else libm)."""
+        a = _array(x)
+        out = np.empty_like(a)
+        library().gw_branch_power(a.size, _ptr(a), y, _ptr(out))
+        return out
