@@ -37,8 +37,9 @@ enum class PagForm : int { PRINTED = 0, CONTINUOUS = 1 };
 // which pressure multiplies the Thornton plastic line and Eq. 6
 enum class ThorntonPressure : int { P_Y = 0, SIGMA_Y = 1 };
 
-// how a record adds the work of one loading step above yield: the integral of the loading
-// curve (Gauss-Legendre), or the trapezoid of the step's end forces (docs/pair_gran_ep.md)
+// how a record keeps the work of loading above yield: the loading curve's integral to alpha_max
+// in closed form (named gauss, as scripts pass it), or the trapezoids of the steps' end forces
+// (docs/pair_gran_ep.md, "loading_work")
 enum class LoadingWork : int { GAUSS = 0, TRAPEZOID = 1 };
 
 /* ----------------------------------------------------------------------
